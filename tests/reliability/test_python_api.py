@@ -63,6 +63,12 @@ BAD_CALLS = [
         "in row 617 (0-based) of the batch",
     ),
     (
+        "a parameter set given as a number",
+        lambda d: M.parameters(3),
+        ParameterError,
+        "named by a string or a parameter-file path",
+    ),
+    (
         "two bad rows named",
         lambda d: frequency_response(M, [10.0], np.vstack([P, -P, P, -P])),
         ParameterError,

@@ -157,7 +157,8 @@ class Model:
         sets = ", ".join(self.parameter_set_names) or "none"
         return (
             f"<Model {self.name}: {self.n_dof} DOF, {len(self.elements)} elements, "
-            f"{len(self.parameter_specs)} parameters, outputs {', '.join(self.output_names)}, "
+            f"{len(self.parameter_specs)} parameters, "
+            f"outputs {', '.join(self.output_names) or 'none'}, "
             f"sets {sets}>"
         )
 
@@ -235,6 +236,11 @@ class Model:
             if self.default_set is None:
                 raise ParameterError(f"model {self.name} has no default parameter set; name one")
             name = self.default_set
+        if not isinstance(name, (str, os.PathLike)):
+            raise ParameterError(
+                f"a parameter set is named by a string or a parameter-file path; "
+                f"got {type(name).__name__}: give one of {', '.join(self.parameter_set_names)}"
+            )
         if isinstance(name, os.PathLike) or (
             name not in self.parameter_set_names
             and (name.endswith(".toml") or os.path.isfile(name))
