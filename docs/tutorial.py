@@ -123,7 +123,7 @@ from biodyn.data import walking_grf_path  # noqa: E402
 
 grf = biodyn.read_grf(walking_grf_path(), time_column=1, force_column=2)
 walk = biodyn.fit_motive_forces(grf, max_strides=2, whole_record=False)
-s = walk.summary()
+s = walk.to_dict()
 print(
     f"{s['n_strides']} strides: median R^2 {s['r2']:.3f}, period {s['period_s']:.3f} s, "
     f"largest motive force {s['max_motive_force_over_body_weight']:.2f} body weights"

@@ -46,7 +46,7 @@ def test_tutorial_runs(tutorial):
     # the boot lowers the Wk-weighted r.m.s. at every location of beta (see docs/exposure.md)
     table = ns["table"]
     assert (table["with_boot"].iloc[1:] < table["rms_ms2"].iloc[1:]).all()
-    assert ns["walk"].summary()["n_strides"] == 2
+    assert ns["walk"].to_dict()["n_strides"] == 2
 
 
 def test_fit_and_monte_carlo_results_from_the_tutorial(tutorial):

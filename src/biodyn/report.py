@@ -545,7 +545,7 @@ def build_report(cfg: ReportConfig, *, command_line: str = "") -> str:
         )
         import json
 
-        body.append(_pre(json.dumps(analysis.summary(), indent=1, default=float)))
+        body.append(_pre(json.dumps(analysis.to_dict(), indent=1, default=float)))
 
     prov = _table(["item", "value"], provenance, "Provenance of every number on this page")
     return (

@@ -4,9 +4,24 @@ A result class mixes in :class:`ResultMixin` and provides
 
 - ``_summary_rows()``: ``(label, text)`` pairs, shown by ``summary()``, ``repr`` (first rows)
   and ``_repr_html_`` (a small table in Jupyter);
-- ``to_pandas()``: a tidy DataFrame (one observation per row, units in the column names);
-- ``from_pandas(df)``: the inverse (a class method), so that a result survives a round trip
-  through a DataFrame (and hence CSV, parquet...).
+- ``to_pandas()``: a tidy DataFrame (one observation per row, units in the column names),
+  with what the rows cannot hold (model name, run settings, statistics of all draws...) in
+  ``df.attrs``;
+- ``from_pandas(df)``: the inverse (a class method).
+
+What a round trip through a file keeps:
+
+- ``DataFrame.to_pickle`` / ``pd.read_pickle`` keep the rows and ``df.attrs``: every result
+  comes back (tested for each result class in ``tests/test_results_contract.py``);
+- plain ``DataFrame.to_csv`` keeps the rows only (pandas writes no attrs); the results whose
+  ``from_pandas`` needs the attrs (``FitResult``, ``MonteCarloResult``, ``MotiveFit``,
+  ``PopulationResult``, ``SensitivityResult``, ``RecordAnalysis``) then raise a
+  :class:`BiodynError` saying so, the others lose their labels (model name, set label);
+- :func:`to_csv` / :func:`read_csv` here write the attrs as one JSON comment line above the
+  CSV header and read them back, with floats written to 17 significant digits and parsed
+  round-trip, so that the CSV round trip is exact (tested like the pickle one);
+- parquet is not checked (pyarrow is not a dependency); pandas' parquet writer keeps attrs
+  only with pyarrow and only where they are JSON-serialisable.
 
 Batched results (several parameter sets) also mix in :class:`BatchMixin`: ``len(r)`` sets,
 ``r[i]`` one set, ``r[i:j]`` a smaller batch.
@@ -17,11 +32,15 @@ pandas is an optional dependency: ``pip install 'biodyn[pandas]'``.
 from __future__ import annotations
 
 import html
+import json
+from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from .errors import BiodynError
 
-__all__ = ["BatchMixin", "ResultMixin", "require_pandas"]
+__all__ = ["ATTRS_PREFIX", "BatchMixin", "ResultMixin", "read_csv", "require_pandas", "to_csv"]
 
 
 def require_pandas() -> Any:
@@ -33,6 +52,71 @@ def require_pandas() -> Any:
             "to_pandas needs pandas: pip install 'biodyn[pandas]' (or pip install pandas)"
         ) from None
     return pd
+
+
+#: First characters of the line :func:`to_csv` writes the attrs on.
+ATTRS_PREFIX = "# biodyn-attrs: "
+
+
+def _jsonable(x: Any) -> Any:
+    """numpy scalars and arrays as plain numbers and lists (for the attrs line)."""
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, tuple | set):
+        return list(x)
+    raise TypeError(f"attrs value of type {type(x).__name__} is not JSON-serialisable")
+
+
+def to_csv(df: Any, path: str | Path) -> Path:
+    """Write a result table as CSV with its ``attrs`` on a first comment line.
+
+    The first line is ``# biodyn-attrs: {json}`` (NaN and infinities as JSON's ``NaN`` /
+    ``Infinity``, which Python's json reads back); then the table as ``DataFrame.to_csv``
+    writes it, missing values as ``NaN``, floats with 17 significant digits so that :func:`read_csv` gives back the same
+    numbers. Tuples in the attrs come back as lists (every ``from_pandas`` accepts both).
+    Other CSV readers see a comment line, then an ordinary table (pandas:
+    ``pd.read_csv(path, skiprows=1)``).
+    """
+    p = Path(path)
+    head = ATTRS_PREFIX + json.dumps(dict(df.attrs), default=_jsonable) + "\n"
+    from .io.output import atomic_open
+
+    with atomic_open(p, "w", newline="", option="result table") as fh:
+        fh.write(head)
+        df.to_csv(fh, index=False, float_format="%.17g", na_rep="NaN")
+    return p
+
+
+def read_csv(path: str | Path) -> Any:
+    """Read a table written by :func:`to_csv`: the rows and ``df.attrs`` (exact floats).
+
+    A CSV without the attrs line is read as a plain table (empty attrs).
+    """
+    pd = require_pandas()
+    p = Path(path)
+    try:
+        with open(p, encoding="utf-8", newline="") as fh:
+            first = fh.readline()
+            attrs: dict[str, Any] = {}
+            if first.startswith(ATTRS_PREFIX):
+                try:
+                    attrs = json.loads(first[len(ATTRS_PREFIX) :])
+                except json.JSONDecodeError as exc:
+                    raise BiodynError(f"{p}: the attrs line is not valid JSON ({exc})") from None
+            else:
+                fh.seek(0)
+            # only "NaN" is missing: an empty string stays an empty string. pandas 3 parses
+            # floats exactly by default (and deprecates float_precision); pandas 2 needs it
+            exact = (
+                {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+            )
+            df = pd.read_csv(fh, keep_default_na=False, na_values=["NaN"], **exact)
+    except OSError as exc:
+        raise BiodynError(f"cannot read result table {p}: {exc.strerror or exc}") from None
+    df.attrs.update(attrs)
+    return df
 
 
 class ResultMixin:

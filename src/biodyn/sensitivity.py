@@ -343,11 +343,133 @@ class SensitivityResult:
             )
         return "\n".join(lines)
 
-    def plot(self, **kwargs: Any) -> Any:
-        """Heat map of the indices (see :mod:`biodyn.plots.sensitivity`)."""
+    def __repr__(self) -> str:
+        return (
+            f"<SensitivityResult {self.method} of {self.model_name} ({self.label}): "
+            f"{len(self.factors)} factors, {len(self.features)} features, "
+            f"{self.n_evaluations} evaluations, seed {self.seed}>"
+        )
+
+    def _repr_html_(self) -> str:
+        """A small table: each feature's most influential factor by the main index."""
+        import html
+
+        main = "ST" if self.method == "sobol" else "mu_star"
+        rows = []
+        for name in self.features[:20]:
+            v = self.indices[name][main]
+            j = int(np.argmax(np.nan_to_num(v, nan=-np.inf)))
+            rows.append(
+                f"<tr><td>{html.escape(name)}</td><td>{html.escape(self.factors[j].name)}</td>"
+                f"<td>{v[j]:.3g}</td></tr>"
+            )
+        return (
+            f"<table><caption>{html.escape(repr(self))}</caption><thead><tr><th>feature</th>"
+            f"<th>top factor</th><th>{main}</th></tr></thead><tbody>{''.join(rows)}</tbody>"
+            "</table>"
+        )
+
+    def to_pandas(self) -> Any:
+        """Tidy table: one row per feature and factor.
+
+        Columns ``feature`` (its name carries its unit: ``_hz``, moduli dimensionless),
+        ``factor``, the indices of the method (``S1``, ``S1_conf``, ``ST``, ``ST_conf`` or
+        ``mu_star``, ``mu_star_conf``, ``sigma``, ``mu``; dimensionless for Sobol, units of the
+        feature for Morris), ``feature_mean`` and ``feature_sd``. ``df.attrs`` keeps the
+        method, factors (name, bounds, nominal, parameter indices), sample sizes, seed,
+        model, label and confidence level; :meth:`from_pandas` inverts it.
+        """
+        from .results import require_pandas
+
+        pd = require_pandas()
+        nf, nx = len(self.features), len(self.factors)
+        cols: dict[str, Any] = {
+            "feature": np.repeat(np.array(self.features, dtype=object), nx),
+            "factor": np.tile(np.array([f.name for f in self.factors], dtype=object), nf),
+        }
+        for key in self.keys:
+            cols[key] = np.concatenate(
+                [np.asarray(self.indices[n][key], dtype=float) for n in self.features]
+            ) if nf else np.zeros(0)  # fmt: skip
+        cols["feature_mean"] = np.repeat(np.asarray(self.feature_mean, dtype=float), nx)
+        cols["feature_sd"] = np.repeat(np.asarray(self.feature_sd, dtype=float), nx)
+        df = pd.DataFrame(cols)
+        df.attrs.update(
+            {
+                "result": "SensitivityResult",
+                "method": self.method,
+                "factors": [
+                    {
+                        "name": f.name,
+                        "lower": f.lower,
+                        "upper": f.upper,
+                        "index": list(f.index),
+                        "nominal": f.nominal,
+                    }
+                    for f in self.factors
+                ],
+                "features": list(self.features),
+                "n_base": self.n_base,
+                "n_evaluations": self.n_evaluations,
+                "seed": self.seed,
+                "model_name": self.model_name,
+                "label": self.label,
+                "conf_level": self.conf_level,
+            }
+        )
+        return df
+
+    @classmethod
+    def from_pandas(cls, df: Any) -> SensitivityResult:
+        """The inverse of :meth:`to_pandas` (needs its attrs: pickle, or
+        :func:`biodyn.results.to_csv` / :func:`~biodyn.results.read_csv`)."""
+        a = dict(df.attrs)
+        missing = [k for k in ("method", "factors", "features", "n_base", "seed") if k not in a]
+        if missing:
+            raise BiodynError(
+                "SensitivityResult.from_pandas needs the attrs SensitivityResult.to_pandas "
+                f"writes (missing {', '.join(missing)}); keep them (DataFrame.to_pickle, or "
+                "biodyn.results.to_csv / read_csv; plain CSV drops them)"
+            )
+        factors = tuple(
+            Factor(
+                str(f["name"]),
+                float(f["lower"]),
+                float(f["upper"]),
+                tuple(int(i) for i in f["index"]),
+                float(f["nominal"]),
+            )
+            for f in a["factors"]
+        )
+        features = tuple(str(n) for n in a["features"])
+        nx = len(factors)
+        keys = ("S1", "S1_conf", "ST", "ST_conf") if a["method"] == "sobol" else (
+            "mu_star", "mu_star_conf", "sigma", "mu")  # fmt: skip
+        indices = {
+            n: {k: df[k].to_numpy(dtype=float)[i * nx : (i + 1) * nx] for k in keys}
+            for i, n in enumerate(features)
+        }
+        return cls(
+            method=str(a["method"]),
+            factors=factors,
+            features=features,
+            indices=indices,
+            n_base=int(a["n_base"]),
+            n_evaluations=int(a.get("n_evaluations", 0)),
+            seed=int(a["seed"]),
+            feature_mean=df["feature_mean"].to_numpy(dtype=float)[::nx] if nx else np.zeros(0),
+            feature_sd=df["feature_sd"].to_numpy(dtype=float)[::nx] if nx else np.zeros(0),
+            model_name=str(a.get("model_name", "")),
+            label=str(a.get("label", "")),
+            conf_level=float(a.get("conf_level", 0.95)),
+        )
+
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
+        """Heat maps of the indices (see :mod:`biodyn.plots.sensitivity`); with ``ax``, the
+        main index (ST, or mu* over its largest factor) alone on that axis."""
         from .plots.sensitivity import plot_sensitivity
 
-        return plot_sensitivity(self, **kwargs)
+        return plot_sensitivity(self, ax=ax, **kwargs)
 
 
 def sobol_indices(

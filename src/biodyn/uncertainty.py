@@ -685,6 +685,34 @@ class MonteCarloResult:
             held_fixed=tuple(a.get("held_fixed", ())),
         )
 
+    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
+        """The Monte Carlo envelope.
+
+        Without ``ax``: the paper's Figures 4-5 (:func:`biodyn.plots.identify.plot_monte_carlo`,
+        ``kwargs`` go there). With ``ax``: on that axis, the nominal transmissibility modulus of
+        every location with the 2.5-97.5 percentile band of the kept draws' moduli (the
+        envelope sample unless ``keep_responses``). Returns the figure.
+        """
+        if ax is None:
+            from .plots.identify import plot_monte_carlo
+
+            return plot_monte_carlo(self, **kwargs)
+        f = self.frequency_hz
+        mod = np.abs(self.response().transmissibility)  # (R, F, L)
+        lo, hi = np.percentile(mod, [2.5, 97.5], axis=0)
+        for i, name in enumerate(self.locations):
+            (line,) = ax.plot(f, np.abs(self.nominal_transmissibility[:, i]), lw=1.2, label=name)
+            ax.fill_between(f, lo[:, i], hi[:, i], color=line.get_color(), alpha=0.2, lw=0)
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel("|transmissibility| (nominal, 95 % band)")
+        spread = f"SD {100 * self.sd:g} %" if np.isfinite(self.sd) else "fit covariance"
+        ax.set_title(
+            f"{self.model_name} {self.label}: {self.n} draws, {spread}".replace("  ", " "),
+            fontsize=9,
+        )
+        ax.legend(fontsize=7, ncol=2)
+        return ax.figure
+
     def __repr__(self) -> str:
         return (
             f"<MonteCarloResult {self.model_name} about {self.label or 'given parameters'}: "

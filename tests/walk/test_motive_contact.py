@@ -71,7 +71,7 @@ def test_zero_force_superposition_matches_direct_simulation(zero_force):
 def test_switched_is_the_default(record):
     kw = {"window": WINDOW, "max_strides": 1, "whole_record": False}
     a, b = analyze_record(record, **kw), analyze_record(record, **kw, contact="switched")
-    sa, sb = a.summary(), b.summary()
+    sa, sb = a.to_dict(), b.to_dict()
     sa.pop("elapsed_s"), sb.pop("elapsed_s")
     assert sa == sb and sa["contact"] == "switched"
     # and the model differs from zero-force (the contact really reaches the simulation)

@@ -77,10 +77,10 @@ def test_lighter_subject_with_model_mass_stays_within_the_bound(record, capsys):
     # L-curve "explains" it with absurd forces (the issue saw 740,000 body weights)
     light = record.scaled(0.7)
     kw = {"body_mass": "model", "max_strides": 3, "whole_record": False}
-    bounded = analyze_record(light, **kw).summary()
+    bounded = analyze_record(light, **kw).to_dict()
     assert bounded["max_force_bound_bw"] == 3.0 and bounded["bound_active"]
     assert bounded["max_motive_force_over_body_weight"] <= 3.0 + 1e-9
-    unbounded = analyze_record(light, **kw, max_force_bw=None).summary()
+    unbounded = analyze_record(light, **kw, max_force_bw=None).to_dict()
     assert unbounded["max_motive_force_over_body_weight"] > 10.0
     assert not unbounded["bound_active"] and unbounded["max_force_bound_bw"] is None
     # the bound costs fit quality here, and the command line says so on stderr
@@ -302,7 +302,7 @@ def test_two_feet_on_a_treadmill(record, events):
         # the measured left heel strike lies near half the stride (the shift), within the
         # stride-to-stride spread of the record (+-4 %)
         assert abs(w.left_strike / w.period - 0.5) < 0.04
-    assert a.summary()["r2_left"] == pytest.approx(np.median([f.r2_left for f in a.stride_fits]))
+    assert a.to_dict()["r2_left"] == pytest.approx(np.median([f.r2_left for f in a.stride_fits]))
 
 
 def test_two_plate_trial_cut_during_the_left_stance(record, events):

@@ -551,7 +551,7 @@ def _motive_forces(args: argparse.Namespace) -> int:
         raise BiodynError(f"--threshold must be a positive force in N; got {args.threshold}")
     with _single_threaded_blas():
         analysis = _run_analysis(args, analyze_record, rec, model, params, reg, mass, bound)
-    summary = analysis.summary()
+    summary = analysis.to_dict()
     summary["grf"] = str(rec.source)
     for note in analysis.warnings:
         print(f"biodyn: warning: {note}", file=sys.stderr)
@@ -640,54 +640,7 @@ def write_motive_plots(analysis: Any, out: Path) -> list[Path]:
 
 
 def format_summary(s: dict[str, Any]) -> str:
-    """Human-readable lines of a motive-force summary."""
-    ps = s["per_stride"]
-    lines = [
-        f"motive forces ({s['form']} form, N = {s['n_harmonics']}, {s['regularization']} "
-        f"regularization, force bound {s['max_force_bound_bw']} body weights, zero net force "
-        f"{s['zero_net_force']}); {s['n_strides']} strides",
-        f"  per stride: R^2 median {s['r2']:.4f} (min {ps['r2']['min']:.4f})"
-        + (f", left foot R^2 {s['r2_left']:.4f}" if s.get("r2_left") is not None else "")
-        + ", RMS "
-        f"{s['rms_error_n']:.1f} N, fitted period {s['period_s']:.4f} s "
-        f"(measured {ps['measured_stride_s']['median']:.4f} s)",
-        f"  largest motive force {s['max_motive_force_n']:.0f} N = "
-        f"{s['max_motive_force_over_body_weight']:.2f} x body weight"
-        + (" (at the bound on some strides)" if s.get("bound_active") else ""),
-    ]
-    if s["next_stride_r2"] is not None:
-        lines.append(
-            f"  next-stride prediction R^2 median {s['next_stride_r2']:.4f} (phase), "
-            f"{s['next_stride_r2_real_time']:.4f} (real time)"
-        )
-    for key, w in s["whole_record"].items():
-        if w:
-            lines.append(
-                f"  whole record, {key.replace('_', ' ')}: R^2 {w['r2']:.4f}, RMS "
-                f"{w['rms_error_n']:.1f} N, period {w['period_s']:.4f} s"
-            )
-    lines.append(
-        f"  body mass used {s['body_mass_kg']:.1f} kg (implied by the record "
-        f"{s['implied_body_mass_kg']:.1f} kg; Table 1 {s['model_mass_kg']:.1f} kg); with Table "
-        f"1's mass the record needs a constant net force of {s['record_net_force_n']:.0f} N "
-        f"(upward positive); an unconstrained fit of the first stride uses "
-        f"{s['symmetric_unconstrained_net_force_n']:.0f} N (symmetric pelvis force) or "
-        f"{s['unconstrained_net_force_n']:.0f} N (free)"
-    )
-    if s.get("pulse_offset_s") is not None:
-        lines.append(f"  pulse offset after heel strike {s['pulse_offset_s'] * 1000:.1f} ms")
-    if s.get("cross_check"):
-        c = s["cross_check"]
-        if "r2_linear_unregularized" in c:
-            lines.append(
-                f"  eq 7 as printed (unregularized, iterative, first stride): R^2 {c['r2']:.5f} "
-                f"(linear unregularized {c['r2_linear_unregularized']:.5f}), largest force "
-                f"{c['eq7_max_motive_force_over_body_weight']:.3g} x body weight, "
-                f"{c['nfev']} simulations"
-            )
-        else:
-            lines.append(
-                f"  iterative cross-check: max force difference {c['max_force_diff_n']:.2g} N "
-                f"({c['nfev']} evaluations)"
-            )
-    return "\n".join(lines)
+    """Human-readable lines of a motive-force summary (``RecordAnalysis.to_dict()``)."""
+    from ..identify.motive_record import format_record_summary
+
+    return format_record_summary(s)

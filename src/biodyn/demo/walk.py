@@ -64,7 +64,7 @@ def walk_demo(out: Path, *, n_strides: int = 6) -> list[str]:
     rec = read_grf(walking_grf_path())
     fourier = analyze_record(rec, form="fourier", max_strides=n_strides)
     write_motive_plots(fourier, out)
-    s = fourier.summary()
+    s = fourier.to_dict()
     pl = s["whole_record"]["phase_locked"]
     lines.append(
         f"motive forces, shipped record, {s['n_strides']} strides (ours, Fourier N = "
@@ -74,7 +74,7 @@ def walk_demo(out: Path, *, n_strides: int = 6) -> list[str]:
         f"{pl['r2']:.4f}; body mass implied {s['implied_body_mass_kg']:.1f} kg"
     )
     paper = analyze_record(rec, form="paper", max_strides=2, whole_record=False)
-    p = paper.summary()
+    p = paper.to_dict()
     save_figure(plot_fit(paper.stride_fits[0]), out / "motive_fit_paper_form.png")
     lines.append(
         f"motive forces, paper's pulse form (ours, forces bounded to 3 body weights): R^2 "

@@ -324,6 +324,51 @@ class FitResult:
             profile=a.get("profile"),
         )
 
+    def plot(
+        self, ax: Any = None, *, model: Model | None = None, curves: Any = None, **kwargs: Any
+    ) -> Any:
+        """The fitted free parameters over their start values with 95 % limits (log axis).
+
+        On ``ax`` (a new figure if None); returns the figure. Parameters the data do not
+        determine are drawn hollow. With ``model`` (and optionally ``curves``) instead: the
+        fitted curves against the data, the paper's Figures 2-3
+        (:func:`biodyn.plots.identify.plot_fit`; ``kwargs`` go there).
+        """
+        import matplotlib.pyplot as plt
+
+        if model is not None:
+            if ax is not None:
+                raise BiodynError("plot(model=...) draws a figure of its own; give ax or model")
+            from ..plots.identify import plot_fit
+
+            return plot_fit(self, model, curves, **kwargs)
+        if ax is None:
+            _, ax = plt.subplots(figsize=(max(5.0, 0.45 * len(self.free) + 2), 3.6))
+        idx = [self.parameter_names.index(n) for n in self.free]
+        start = self.start[idx]
+        ratio = self.params[idx] / start
+        lo, hi = self.confidence_interval()
+        x = np.arange(len(self.free))
+        with np.errstate(invalid="ignore"):
+            err = np.vstack([ratio - lo / start, hi / start - ratio])
+        err = np.where(np.isfinite(err), err, 0.0)
+        det = np.asarray(self.determined, dtype=bool)
+        for mask, face, label in ((det, "C0", "determined"), (~det, "none", "not determined")):
+            if mask.any():
+                ax.errorbar(x[mask], ratio[mask], yerr=err[:, mask], fmt="o", color="C0",
+                            mfc=face, ms=5, capsize=3, label=label)  # fmt: skip
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.set_yscale("log")
+        ax.set_xticks(x, self.free, rotation=90)
+        ax.set_ylabel(f"fitted / start ({self.start_label or 'start'}), 95 % limits")
+        ax.set_title(
+            f"{self.model_name}: fit to {self.data_source or 'data'}, weights "
+            f"{self.weights.label}; eq 3 = {self.objective:.4g}",
+            fontsize=9,
+        )
+        ax.legend(fontsize=7)
+        return ax.figure
+
     def __repr__(self) -> str:
         return (
             f"<FitResult {self.model_name} to {self.data_source or 'data'}: eq 3 = "
@@ -820,8 +865,8 @@ def fit(
     if isinstance(start, str) or start is None:
         start_label = start or (model.default_set or "")
         start_vec = np.array(model.parameters(start), dtype=float)
-    else:
-        start_label = "user vector"
+    else:  # a named set (Parameters, as the command line's --start gives) keeps its name
+        start_label = str(getattr(start, "set_name", "") or "") or "user vector"
         start_vec = model._as_params(start).astype(float)
         if start_vec.ndim != 1:
             raise BiodynError("start must be one parameter vector")

@@ -598,40 +598,48 @@ class MotiveFit:
 
         Until issue 10 this returned the dict that :meth:`to_dict` returns now.
         """
-        d = self.to_dict()
-        bw = self.body_weight_n
-        lines = [
-            f"MotiveFit: {d['form']} form, {d['n_harmonics']} harmonics, {d['n_params']} "
-            f"parameters, period {d['period_s']:.4f} s",
-            f"  T1: R^2 {d['r2']:.4f}, RMS error {d['rms_error_n']:.2f} N"
-            + ("" if d["r2_left"] is None else f"; T2: R^2 {d['r2_left']:.4f}"),
-            f"  largest motive force {d['max_motive_force_n']:.1f} N "
-            f"({d['max_motive_force_over_body_weight']:.2f} x body weight {bw:.1f} N)"
-            + (
-                ""
-                if d["max_force_bound_bw"] is None
-                else f", bound {d['max_force_bound_bw']:g} x body weight"
-                f"{' (active)' if d['bound_active'] else ''}"
-            ),
-            f"  mean net force {d['mean_net_force_n']:.2f} N, body mass {d['body_mass_kg']:.2f} kg",
-            f"  regularization {d['regularization']}: lambda {d['lambda']:.3g}, effective dof "
-            f"{d['effective_dof']:.2f}, condition number {d['condition_number']:.3g}, "
-            f"{d['n_weak_directions']} weak directions",
-        ]
-        if d["pulse_offset_s"] is not None:
-            lines.insert(1, f"  pulse offset {1000 * d['pulse_offset_s']:.1f} ms after heel strike")
-        return "\n".join(lines)
+        from .motive_table import motive_summary_text
+
+        return motive_summary_text(self.to_dict(), self.body_weight_n)
 
     def __repr__(self) -> str:
-        return (
-            f"<MotiveFit {self.form.form} form, N = {self.form.n_harmonics}: R^2 {self.r2:.4f}, "
-            f"RMS {self.rms_error_n:.2f} N, period {self.form.period:.4f} s>"
-        )
+        from .motive_table import motive_repr
+
+        return motive_repr(self.to_dict())
 
     def _repr_html_(self) -> str:
-        import html
+        from .motive_table import motive_html
 
-        return f"<table><caption>{html.escape(repr(self))}</caption></table><pre>{html.escape(self.summary())}</pre>"
+        return motive_html(self.to_dict(), self.summary())
+
+    def to_pandas(self, n: int = 241) -> Any:
+        """Tidy table: the motive forces at ``n`` instants over one period and the measured
+        and fitted ground forces at the samples, in N and body weights; the numbers of
+        :meth:`to_dict` (``r2``, ``period_s``, ``bound_active``...), ``contact`` and the force
+        parameters in ``df.attrs`` (:mod:`biodyn.identify.motive_table` lists the columns and
+        what a round trip keeps)."""
+        from .motive_table import motive_fit_table
+
+        return motive_fit_table(self, n)
+
+    @classmethod
+    def from_pandas(cls, df: Any) -> Any:
+        """Read a :meth:`to_pandas` table back as a
+        :class:`~biodyn.identify.motive_table.MotiveFitTable`: the same ``to_dict()``,
+        ``summary()``, ``repr`` and ``plot()``, without the model (no :meth:`predict`)."""
+        from .motive_table import MotiveFitTable
+
+        return MotiveFitTable(df)
+
+    def plot(self, ax: Any = None, *, kind: str = "ground_force", title: str | None = None) -> Any:
+        """Measured and fitted ground force at the fitted samples over one period
+        (``kind="ground_force"``, paper Figure 7), or the motive forces in body weights over
+        the gait cycle (``kind="motive_force"``), on ``ax`` (a new figure if None); returns
+        the figure. The full figures are :func:`biodyn.plots.walk.plot_fit` and
+        :func:`~biodyn.plots.walk.plot_force_profiles_gait`."""
+        from .motive_table import _axes, draw_motive
+
+        return draw_motive(_axes(ax), self.to_pandas(), kind, title)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain numbers for reports and JSON (what ``summary()`` returned before issue 10)."""

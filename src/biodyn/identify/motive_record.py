@@ -26,11 +26,13 @@ default), or of both feet (two platforms in line, as in the paper, or two column
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from pathlib import Path
+from typing import Any, Literal, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -59,7 +61,7 @@ from .motive import (
     windows_body_mass,
 )
 
-__all__ = ["RecordAnalysis", "analyze_record"]
+__all__ = ["RecordAnalysis", "RecordAnalysisTable", "analyze_record", "format_record_summary"]
 
 
 @dataclass(frozen=True)
@@ -105,6 +107,8 @@ class RecordAnalysis:
         The fitted strides' windows.
     warnings : list of str
         Problems worth telling the user (e.g. the force bound costing fit quality).
+    grf : str
+        Where the record came from (its file; the ``grf`` key of :meth:`to_dict`).
     """
 
     events: GaitEvents
@@ -125,18 +129,110 @@ class RecordAnalysis:
     left_events: GaitEvents | None = None
     windows: list[StrideWindow] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    grf: str = ""
 
     def all_fits(self) -> list[MotiveFit]:
         """Stride fits and whole-record fits."""
         return [*self.stride_fits, *(f for f in (self.fixed_period, self.phase_locked) if f)]
 
-    def summary(self) -> dict[str, Any]:
-        """The numbers ``biodyn motive-forces --json`` prints.
+    def summary(self) -> str:
+        """A few lines of text, as ``biodyn motive-forces`` prints them (the numbers:
+        :meth:`to_dict`). Until issue 10 this returned the dict :meth:`to_dict` returns now."""
+        return format_record_summary(self.to_dict())
+
+    def __repr__(self) -> str:
+        return record_repr(self.to_dict())
+
+    def _repr_html_(self) -> str:
+        return record_html(self.to_dict())
+
+    def _has_next(self) -> NDArray[np.bool_]:
+        """Per stride: whether its fit predicted a next stride (``next_stride_r2`` entry)."""
+        index = {int(k): i for i, k in enumerate(self.strides)}
+        out = np.zeros(len(self.stride_fits), dtype=bool)
+        if len(self.windows) != len(self.stride_fits):
+            out[: self.next_stride_r2.size] = True  # no windows kept: the first ones
+            return out
+        for i, k in enumerate(self.strides):
+            j = index.get(int(k) + 1)
+            out[i] = j is not None and self.windows[j].kind == "stride"
+        return out
+
+    def to_pandas(self) -> Any:
+        """Tidy table: one row per fitted stride.
+
+        Columns ``stride`` (its right heel strike's index in the events), ``kind``
+        (``stride`` or ``step``), ``start_s``, ``measured_stride_s``, ``stance_fraction``,
+        ``period_s`` (fitted), ``r2``, ``r2_left``, ``rms_error_n``, ``rms_error_left_n``,
+        ``max_motive_force_n``, ``max_motive_force_bw``, ``bound_active``,
+        ``next_stride_r2`` and ``next_stride_r2_real_time`` (NaN for a stride without a next
+        one). ``df.attrs`` holds :meth:`to_dict` (under ``to_dict``; its scalar numbers also
+        under their own keys). :meth:`from_pandas` reads it back as a
+        :class:`RecordAnalysisTable` (the numbers, text and per-stride plot, not the fits:
+        each stride's :class:`MotiveFit` has its own :meth:`~MotiveFit.to_pandas`).
+        """
+        from ..results import require_pandas
+
+        pd = require_pandas()
+        fits = self.stride_fits
+        n = len(fits)
+        weight = self.body_mass_kg * STANDARD_GRAVITY
+        wins = self.windows if len(self.windows) == n else [None] * n
+        nxt = np.full(n, np.nan)
+        nxt_t = np.full(n, np.nan)
+        has = self._has_next()
+        nxt[has] = self.next_stride_r2[: int(has.sum())]
+        nxt_t[has] = self.next_stride_r2_time[: int(has.sum())]
+
+        def num(x: float | None) -> float:
+            return float("nan") if x is None else float(x)
+
+        df = pd.DataFrame(
+            {
+                "stride": np.asarray(self.strides, dtype=np.int64),
+                "kind": [w.kind if w is not None else "" for w in wins],
+                "start_s": [w.start if w is not None else np.nan for w in wins],
+                "measured_stride_s": [w.period if w is not None else np.nan for w in wins],
+                "stance_fraction": [w.stance / w.period if w is not None else np.nan for w in wins],
+                "period_s": [f.period_s for f in fits],
+                "r2": [f.r2 for f in fits],
+                "r2_left": [num(f.r2_left) for f in fits],
+                "rms_error_n": [f.rms_error_n for f in fits],
+                "rms_error_left_n": [num(f.rms_error_left_n) for f in fits],
+                "max_motive_force_n": [f.max_motive_force_n for f in fits],
+                "max_motive_force_bw": [f.max_motive_force_n / weight for f in fits],
+                "bound_active": [f.bound_active for f in fits],
+                "next_stride_r2": nxt,
+                "next_stride_r2_real_time": nxt_t,
+            }
+        )
+        d = self.to_dict()
+        df.attrs.update({k: v for k, v in d.items() if not isinstance(v, dict | list)})
+        df.attrs.update({"result": "RecordAnalysis", "to_dict": d})
+        return df
+
+    @classmethod
+    def from_pandas(cls, df: Any) -> RecordAnalysisTable:
+        """Read a :meth:`to_pandas` table back as a :class:`RecordAnalysisTable` (same
+        ``to_dict()``, ``summary()``, ``repr`` and ``plot()``; no fits, events or record)."""
+        return RecordAnalysisTable(df)
+
+    def plot(self, ax: Any = None) -> Any:
+        """R^2 of each stride's fit and of its prediction of the next stride, on ``ax`` (a new
+        figure if None); returns the figure. The two-panel figure with the RMS errors is
+        :func:`biodyn.plots.walk.plot_strides`."""
+        return draw_strides(_axes(ax), self.to_pandas())
+
+    def to_dict(self) -> dict[str, Any]:
+        """The numbers ``biodyn motive-forces --json`` prints (plain JSON values).
 
         ``r2``, ``r2_left``, ``rms_error_n``, ``period_s`` and ``next_stride_r2`` are medians
         over the strides (spread in ``per_stride``); ``max_motive_force_n`` is the largest
-        over them.
+        over them. ``grf`` names the record (its source).
         """
+        return cast(dict[str, Any], json.loads(json.dumps(self._numbers(), default=_plain)))
+
+    def _numbers(self) -> dict[str, Any]:
         r2 = np.array([f.r2 for f in self.stride_fits])
         r2l = np.array([f.r2_left for f in self.stride_fits if f.r2_left is not None])
         rms = np.array([f.rms_error_n for f in self.stride_fits])
@@ -236,8 +332,186 @@ class RecordAnalysis:
             "cross_check": self.cross_check,
             "warnings": list(self.warnings),
             "elapsed_s": self.elapsed_s,
+            "grf": self.grf,
         }
         return out
+
+
+def _plain(x: Any) -> Any:
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    raise TypeError(f"not JSON serializable: {type(x).__name__}")
+
+
+def _axes(ax: Any) -> Any:
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(7, 3.6))
+    return ax
+
+
+def draw_strides(ax: Any, df: Any) -> Any:
+    """Per-stride R^2 of the fit and of the next-stride prediction (a table of
+    :meth:`RecordAnalysis.to_pandas`) on ``ax``."""
+    k = df["stride"].to_numpy()
+    ax.plot(k, df["r2"].to_numpy(), "o-", ms=3, label="fit R^2")
+    nxt = df["next_stride_r2"].to_numpy(dtype=float)
+    has = np.isfinite(nxt)
+    if has.any():
+        ax.plot(k[has] + 1, nxt[has], "s-", ms=3, label="next-stride prediction R^2")
+    ax.set_xlabel("stride index")
+    ax.set_ylabel("R^2")
+    src = str(df.attrs.get("grf", "") or "record")
+    ax.set_title(
+        f"motive-force fits per stride (ours): {Path(src).name}, "
+        f"{df.attrs.get('form', '')} form, N = {df.attrs.get('n_harmonics', '')}",
+        fontsize=9,
+    )
+    ax.legend(fontsize=8)
+    return ax.figure
+
+
+def record_repr(d: dict[str, Any]) -> str:
+    """Short ``repr`` of a record analysis."""
+    src = Path(str(d.get("grf") or "record")).name
+    return (
+        f"<RecordAnalysis {src}: {d['n_strides']} strides, {d['form']} form, "
+        f"R^2 median {d['r2']:.4f}, period {d['period_s']:.4f} s>"
+    )
+
+
+def record_html(d: dict[str, Any]) -> str:
+    """A small HTML table of a record analysis' main numbers."""
+    import html
+
+    rows = [
+        ("record", str(d.get("grf") or "")),
+        ("strides", str(d["n_strides"])),
+        ("form", f"{d['form']}, N = {d['n_harmonics']}"),
+        ("R^2 (median)", f"{d['r2']:.4f}"),
+        ("period (median)", f"{d['period_s']:.4f} s"),
+        ("largest motive force", f"{d['max_motive_force_over_body_weight']:.2f} body weights"),
+        ("body mass used", f"{d['body_mass_kg']:.1f} kg"),
+    ]
+    body = "".join(
+        f"<tr><th style='text-align:left'>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>"
+        for a, b in rows
+    )
+    return f"<table><caption>RecordAnalysis</caption>{body}</table>"
+
+
+class RecordAnalysisTable:
+    """A :class:`RecordAnalysis` read back from its table (:meth:`RecordAnalysis.to_pandas`).
+
+    It reproduces ``to_dict()``, ``summary()``, ``repr``, ``_repr_html_`` and ``plot()``; the
+    numbers of ``to_dict()`` are attributes too. It holds no fits, events or record: those are
+    not in the table (each stride's :class:`MotiveFit` has its own table).
+    """
+
+    def __init__(self, df: Any) -> None:
+        a = dict(df.attrs)
+        if "to_dict" not in a or "stride" not in df:
+            raise BiodynError(
+                "RecordAnalysis.from_pandas needs a table RecordAnalysis.to_pandas wrote, with "
+                "its attrs (missing to_dict); keep them (DataFrame.to_pickle, or "
+                "biodyn.results.to_csv / read_csv; plain CSV drops them)"
+            )
+        self._df = df.copy()
+        self._df.attrs = a
+        self._dict: dict[str, Any] = dict(a["to_dict"])
+
+    @classmethod
+    def from_pandas(cls, df: Any) -> RecordAnalysisTable:
+        """Read a :meth:`RecordAnalysis.to_pandas` table back."""
+        return cls(df)
+
+    def __getattr__(self, name: str) -> Any:
+        d = self.__dict__.get("_dict")
+        if d is not None and name in d:
+            return d[name]
+        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The numbers of :meth:`RecordAnalysis.to_dict`."""
+        return cast(dict[str, Any], json.loads(json.dumps(self._dict)))
+
+    def to_pandas(self) -> Any:
+        """The table (a copy, attrs included)."""
+        out = self._df.copy()
+        out.attrs = dict(self._df.attrs)
+        return out
+
+    def summary(self) -> str:
+        """The analysis' summary text."""
+        return format_record_summary(self._dict)
+
+    def plot(self, ax: Any = None) -> Any:
+        """As :meth:`RecordAnalysis.plot`."""
+        return draw_strides(_axes(ax), self._df)
+
+    def __repr__(self) -> str:
+        return record_repr(self._dict)
+
+    def _repr_html_(self) -> str:
+        return record_html(self._dict)
+
+
+def format_record_summary(s: dict[str, Any]) -> str:
+    """Human-readable lines of a motive-force summary (:meth:`RecordAnalysis.to_dict`), as
+    ``biodyn motive-forces`` prints them."""
+    ps = s["per_stride"]
+    lines = [
+        f"motive forces ({s['form']} form, N = {s['n_harmonics']}, {s['regularization']} "
+        f"regularization, force bound {s['max_force_bound_bw']} body weights, zero net force "
+        f"{s['zero_net_force']}); {s['n_strides']} strides",
+        f"  per stride: R^2 median {s['r2']:.4f} (min {ps['r2']['min']:.4f})"
+        + (f", left foot R^2 {s['r2_left']:.4f}" if s.get("r2_left") is not None else "")
+        + ", RMS "
+        f"{s['rms_error_n']:.1f} N, fitted period {s['period_s']:.4f} s "
+        f"(measured {ps['measured_stride_s']['median']:.4f} s)",
+        f"  largest motive force {s['max_motive_force_n']:.0f} N = "
+        f"{s['max_motive_force_over_body_weight']:.2f} x body weight"
+        + (" (at the bound on some strides)" if s.get("bound_active") else ""),
+    ]
+    if s["next_stride_r2"] is not None:
+        lines.append(
+            f"  next-stride prediction R^2 median {s['next_stride_r2']:.4f} (phase), "
+            f"{s['next_stride_r2_real_time']:.4f} (real time)"
+        )
+    for key, w in s["whole_record"].items():
+        if w:
+            lines.append(
+                f"  whole record, {key.replace('_', ' ')}: R^2 {w['r2']:.4f}, RMS "
+                f"{w['rms_error_n']:.1f} N, period {w['period_s']:.4f} s"
+            )
+    lines.append(
+        f"  body mass used {s['body_mass_kg']:.1f} kg (implied by the record "
+        f"{s['implied_body_mass_kg']:.1f} kg; Table 1 {s['model_mass_kg']:.1f} kg); with Table "
+        f"1's mass the record needs a constant net force of {s['record_net_force_n']:.0f} N "
+        f"(upward positive); an unconstrained fit of the first stride uses "
+        f"{s['symmetric_unconstrained_net_force_n']:.0f} N (symmetric pelvis force) or "
+        f"{s['unconstrained_net_force_n']:.0f} N (free)"
+    )
+    if s.get("pulse_offset_s") is not None:
+        lines.append(f"  pulse offset after heel strike {s['pulse_offset_s'] * 1000:.1f} ms")
+    if s.get("cross_check"):
+        c = s["cross_check"]
+        if "r2_linear_unregularized" in c:
+            lines.append(
+                f"  eq 7 as printed (unregularized, iterative, first stride): R^2 {c['r2']:.5f} "
+                f"(linear unregularized {c['r2_linear_unregularized']:.5f}), largest force "
+                f"{c['eq7_max_motive_force_over_body_weight']:.3g} x body weight, "
+                f"{c['nfev']} simulations"
+            )
+        else:
+            lines.append(
+                f"  iterative cross-check: max force difference {c['max_force_diff_n']:.2g} N "
+                f"({c['nfev']} evaluations)"
+            )
+    return "\n".join(lines)
 
 
 def qualitative_results(fit: MotiveFit) -> dict[str, Any]:
@@ -500,6 +774,7 @@ def analyze_record(
         left_events=left_events,
         windows=wins,
         warnings=notes,
+        grf=str(getattr(record, "source", "") or ""),
     )
 
 

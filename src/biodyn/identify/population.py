@@ -24,7 +24,7 @@ import json
 import os
 import tomllib
 from concurrent.futures import Executor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -57,10 +57,21 @@ class ParticipantFit:
         """Whether the participant has fitted parameters."""
         return self.params is not None
 
+    @property
+    def eps_T(self) -> float:  # the name of the JSON key and of the paper
+        """Eq 2 under its ``population.json`` name (the same value as ``eps_t``)."""
+        return self.eps_t
+
 
 @dataclass(frozen=True)
 class PopulationResult:
-    """Every participant's fit and the population statistics of each parameter."""
+    """Every participant's fit and the population statistics of each parameter.
+
+    ``len(pop)`` participants; ``pop[i]`` (or ``pop["name"]``) is one :class:`ParticipantFit`,
+    ``pop[i:j]`` a smaller population. ``to_pandas()`` is tidy (one row per participant and
+    parameter, ``unit`` column), ``plot(ax=...)`` draws each participant's parameters against
+    the population mean.
+    """
 
     model_name: str
     parameter_names: tuple[str, ...]
@@ -69,6 +80,168 @@ class PopulationResult:
     participants: tuple[ParticipantFit, ...]
     out_dir: str = ""
     free: tuple[str, ...] = field(default_factory=tuple)
+    units: tuple[str, ...] = field(default_factory=tuple)
+
+    def __len__(self) -> int:
+        return len(self.participants)
+
+    def __bool__(self) -> bool:
+        return True
+
+    def __getitem__(self, index: Any) -> Any:
+        """A participant by position or name, or a smaller population by slice."""
+        if isinstance(index, str):
+            for p in self.participants:
+                if p.name == index:
+                    return p
+            known = ", ".join(p.name for p in self.participants)
+            raise KeyError(f"no participant {index!r}; known: {known}")
+        if isinstance(index, slice):
+            return replace(self, participants=self.participants[index])
+        if isinstance(index, bool) or not hasattr(index, "__index__"):
+            raise TypeError(
+                f"index a population with an int, a slice or a name; got {type(index).__name__}"
+            )
+        i, n = int(index), len(self.participants)
+        if not -n <= i < n:
+            raise IndexError(f"participant {i} out of range for {n} participants")
+        return self.participants[i]
+
+    def __repr__(self) -> str:
+        return (
+            f"<PopulationResult {self.model_name}: {len(self.fitted)} of "
+            f"{len(self.participants)} files fitted, weights {self.weights}, seed {self.seed}>"
+        )
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(
+            f"<tr><td>{html.escape(p.name)}</td><td>{html.escape(p.status)}</td>"
+            f"<td>{p.objective:.4g}</td><td>{html.escape(p.error)}</td></tr>"
+            for p in self.participants[:20]
+        )
+        more = len(self.participants) - 20
+        tail = f"<tr><td colspan='4'>... {more} more</td></tr>" if more > 0 else ""
+        return (
+            f"<table><caption>{html.escape(repr(self))}</caption><thead><tr><th>participant"
+            "</th><th>status</th><th>eq 3</th><th>error</th></tr></thead>"
+            f"<tbody>{rows}{tail}</tbody></table>"
+        )
+
+    def to_pandas(self) -> Any:
+        """Tidy table: one row per participant and parameter.
+
+        Columns ``participant``, ``file``, ``status``, ``objective`` (eq 3), ``eps_T`` (eq 2),
+        ``eps_am`` (eq 1), ``error``, ``parameter``, ``unit``, ``value``; a participant
+        without parameters (an error) has one row with ``parameter`` ``""`` and ``value`` NaN.
+        ``df.attrs`` keeps the model, weights, seed, output folder, free set, parameter
+        names and units; :meth:`from_pandas` inverts it.
+        """
+        from ..results import require_pandas
+
+        pd = require_pandas()
+        names = self.parameter_names
+        units = self.units if len(self.units) == len(names) else ("",) * len(names)
+        cols: dict[str, list[Any]] = {k: [] for k in (
+            "participant", "file", "status", "objective", "eps_T", "eps_am", "error",
+            "parameter", "unit", "value")}  # fmt: skip
+        for p in self.participants:
+            rows = (
+                list(zip(names, units, np.asarray(p.params, dtype=float), strict=True))
+                if p.ok
+                else [("", "", float("nan"))]
+            )
+            for name, unit, value in rows:
+                for k, v in (("participant", p.name), ("file", p.file), ("status", p.status),
+                             ("objective", float(p.objective)), ("eps_T", float(p.eps_t)),
+                             ("eps_am", float(p.eps_am)), ("error", p.error),
+                             ("parameter", name), ("unit", unit),
+                             ("value", float(value))):  # fmt: skip
+                    cols[k].append(v)
+        df = pd.DataFrame(cols)
+        df.attrs.update(
+            {
+                "result": "PopulationResult",
+                "model_name": self.model_name,
+                "parameter_names": list(names),
+                "units": list(self.units),
+                "weights": self.weights,
+                "seed": self.seed,
+                "out_dir": self.out_dir,
+                "free": list(self.free),
+            }
+        )
+        return df
+
+    @classmethod
+    def from_pandas(cls, df: Any) -> PopulationResult:
+        """The inverse of :meth:`to_pandas` (needs its attrs: pickle, or
+        :func:`biodyn.results.to_csv` / :func:`~biodyn.results.read_csv`)."""
+        a = dict(df.attrs)
+        missing = [k for k in ("model_name", "parameter_names", "weights", "seed") if k not in a]
+        if missing:
+            raise BiodynError(
+                "PopulationResult.from_pandas needs the attrs PopulationResult.to_pandas writes "
+                f"(missing {', '.join(missing)}); keep them (DataFrame.to_pickle, or "
+                "biodyn.results.to_csv / read_csv; plain CSV drops them)"
+            )
+        names = tuple(str(n) for n in a["parameter_names"])
+        parts: list[ParticipantFit] = []
+        for who in dict.fromkeys(df["participant"]):
+            rows = df[df["participant"] == who]
+            first = rows.iloc[0]
+            ok = bool(len(rows) == len(names) and str(first["parameter"]) != "")
+            params = None
+            if ok:
+                by_name = dict(zip(rows["parameter"], rows["value"], strict=True))
+                params = np.array([float(by_name[n]) for n in names])
+            parts.append(
+                ParticipantFit(
+                    name=str(who),
+                    file=str(first["file"]),
+                    status=str(first["status"]),
+                    params=params,
+                    objective=float(first["objective"]),
+                    eps_t=float(first["eps_T"]),
+                    eps_am=float(first["eps_am"]),
+                    error=str(first["error"]),
+                )
+            )
+        return cls(
+            model_name=str(a["model_name"]),
+            parameter_names=names,
+            weights=str(a["weights"]),
+            seed=int(a["seed"]),
+            participants=tuple(parts),
+            out_dir=str(a.get("out_dir", "")),
+            free=tuple(str(n) for n in a.get("free", ())),
+            units=tuple(str(u) for u in a.get("units", ())),
+        )
+
+    def plot(self, ax: Any = None) -> Any:
+        """Each fitted participant's parameters over the population mean (log axis), one
+        marker line per participant; returns the figure."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(max(5.0, 0.45 * len(self.parameter_names) + 2), 3.6))
+        x = np.arange(len(self.parameter_names))
+        mean = self.mean
+        for p in self.fitted:
+            ax.plot(x, np.asarray(p.params, dtype=float) / mean, "o", ms=4, label=p.name)
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.set_yscale("log")
+        ax.set_xticks(x, self.parameter_names, rotation=90)
+        ax.set_ylabel("value / population mean")
+        ax.set_title(
+            f"{self.model_name}: {len(self.fitted)} participants (our fits, weights "
+            f"{self.weights})",
+            fontsize=9,
+        )
+        if self.fitted:
+            ax.legend(fontsize=7, ncol=2)
+        return ax.figure
 
     @property
     def fitted(self) -> tuple[ParticipantFit, ...]:
@@ -370,6 +543,7 @@ def fit_population(
         participants=tuple(results[i] for i in range(len(files))),
         out_dir=str(out),
         free=tuple(fit_kwargs.get("free") or spec_free),
+        units=tuple(s.unit for s in model.parameter_specs),
     )
     pop.write(out)
     return pop

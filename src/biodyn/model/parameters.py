@@ -372,11 +372,14 @@ class Parameters(np.ndarray):
         )
 
     def to_pandas(self) -> Any:
-        """One row per parameter: name, value, unit, lower, upper, vary, source."""
+        """One row per parameter: name, value, unit, lower, upper, vary, source, description.
+
+        ``df.attrs`` keeps ``set_name`` and ``model_name``; :meth:`from_pandas` inverts it.
+        """
         from ..results import require_pandas
 
         pd = require_pandas()
-        return pd.DataFrame(
+        df = pd.DataFrame(
             {
                 "name": list(self.names),
                 "value": np.asarray(self, dtype=float),
@@ -385,7 +388,56 @@ class Parameters(np.ndarray):
                 "upper": self.upper,
                 "vary": self.vary,
                 "source": list(self.sources),
+                "description": [s.description for s in self._specs]
+                if len(self._specs) == len(self.names)
+                else [""] * len(self.names),
             }
+        )
+        df.attrs.update({"set_name": self.set_name, "model_name": self.model_name})
+        return df
+
+    @classmethod
+    def from_pandas(cls, df: Any, model: Any = None) -> Parameters:
+        """The inverse of :meth:`to_pandas` (values, units, bounds, ``vary``, sources; the set
+        and model names from ``df.attrs`` when present).
+
+        With ``model``, the specs are the model's (the table's names must be its
+        ``parameter_names``, in order); without, they are rebuilt from the table's columns.
+        """
+        need = [c for c in ("name", "value") if c not in df]
+        if need:
+            raise ParameterError(
+                f"a parameter table needs the columns name and value (missing {', '.join(need)})"
+            )
+        names = [str(n) for n in df["name"]]
+        n = len(names)
+
+        def column(key: str, default: Any) -> list[Any]:
+            return list(df[key]) if key in df else [default] * n
+
+        if model is not None:
+            if tuple(names) != tuple(model.parameter_names):
+                raise ParameterError(
+                    f"the table's parameters ({', '.join(names)}) are not those of model "
+                    f"{model.name} ({', '.join(model.parameter_names)})"
+                )
+            specs: Sequence[ParameterSpec] = model.parameter_specs
+        else:
+            specs = [
+                ParameterSpec(nm, str(u), float(lo), float(hi), bool(v), str(d))
+                for nm, u, lo, hi, v, d in zip(
+                    names, column("unit", ""), column("lower", 0.0),
+                    column("upper", np.inf), column("vary", True), column("description", ""),
+                    strict=True,
+                )
+            ]  # fmt: skip
+        a = dict(df.attrs)
+        return cls(
+            np.asarray(df["value"], dtype=float),
+            specs=specs,
+            sources=[str(x) for x in column("source", "")],
+            set_name=str(a.get("set_name", "")),
+            model_name=str(a.get("model_name", getattr(model, "name", ""))),
         )
 
 
