@@ -426,6 +426,46 @@ def test_population_to_dict_is_the_command_lines_json(tmp, tmp_path, capsys):
     same(written, printed)
 
 
+#: JSON keys whose attribute has another name, by one rule for all results (documented in
+#: biodyn.results): the model's name, the parameter set's label, where the data came from
+ATTRIBUTE_OF = {
+    "model": "model_name",
+    "params": ("label", "params_label"),
+    "record": "record_source",
+    "data": "data_source",
+}
+
+
+#: where the attribute of that name holds the whole object and the JSON a number or name of
+#: it (renaming either would break a contract): how the JSON value is read from the result
+SUMMARISED = {
+    ("FitResult", "start"): lambda r: r.start_label,  # r.start: the start vector
+    ("MotiveFit", "form"): lambda r: r.form.form,  # r.form: the ForceForm
+    # r.next_stride_r2: one R^2 per stride; the JSON gives the median, like r2 and period_s
+    ("RecordAnalysis", "next_stride_r2"): lambda r: float(np.median(r.next_stride_r2)),
+}
+
+
+@pytest.mark.parametrize("name", [n for n in CASES if "[batch]" not in n])
+def test_json_keys_are_attributes(name, tmp):
+    """Every scalar number or text of ``to_dict()`` is an attribute of the same name and value
+    (``eps_T``, ``global_objective``, ``n_fitted``...), or, for the four keys of
+    ``ATTRIBUTE_OF``, of the name given there (three documented exceptions: SUMMARISED)."""
+    r = build(name, tmp)
+    cls = type(r).__name__
+    for key, value in r.to_dict().items():
+        if isinstance(value, dict | list) or key == "phase_definition":  # a fixed sentence
+            continue
+        if (cls, key) in SUMMARISED:
+            same(json_safe({key: SUMMARISED[cls, key](r)}), json_safe({key: value}))
+            continue
+        names = ATTRIBUTE_OF.get(key, key)
+        names = (names,) if isinstance(names, str) else names
+        have = [n for n in names if hasattr(r, n)]
+        assert have, f"{name}: JSON key {key!r} has no attribute {names}"
+        same(json_safe({key: getattr(r, have[0])}), json_safe({key: value}))
+
+
 # ----------------------------------------------------------------------------- text views
 @pytest.mark.parametrize("name", list(CASES))
 def test_repr_html_and_summary(name, tmp):

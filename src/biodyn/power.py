@@ -66,13 +66,16 @@ class AbsorbedPower(BatchMixin, ResultMixin):
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(total > 0, self.power / total, 0.0)
 
+    #: Unit of ``power`` and ``input_power`` (the ``unit`` key of :meth:`to_dict`).
+    unit = "W/(m/s)^2"
+
     def to_dict(self) -> dict[str, Any]:
         """Plain lists, one per element."""
         if self.power.ndim != 2:
             raise BiodynError("to_dict needs a single parameter set; index the batch first: p[0]")
         return {
             "frequency_hz": self.frequency_hz.tolist(),
-            "unit": "W/(m/s)^2",
+            "unit": self.unit,
             "elements": {e: self.power[:, i].tolist() for i, e in enumerate(self.elements)},
             "input_power": self.input_power.tolist(),
         }

@@ -23,8 +23,19 @@ What a round trip through a file keeps:
 - parquet is not checked (pyarrow is not a dependency); pandas' parquet writer keeps attrs
   only with pyarrow and only where they are JSON-serialisable.
 
+Names: every scalar number or text of ``to_dict()`` (the command line's ``--json``) is also an
+attribute of the same name (``fit.eps_T``, ``fit.global_objective``, ``pop.n_fitted``,
+``motive_fit.n_harmonics``...), except by one rule for all results: the JSON's ``model`` is the
+attribute ``model_name``, ``params`` is ``label`` (``params_label`` for exposure), ``record``
+and ``data`` are ``record_source`` and ``data_source``. Three attributes hold the whole object
+where the JSON has its name or median, and keep that meaning: ``FitResult.start`` (the vector;
+JSON ``start`` is ``start_label``), ``MotiveFit.form`` (the ``ForceForm``; JSON ``form`` is
+``form.form``) and ``RecordAnalysis.next_stride_r2`` (per stride; JSON: the median).
+
 Batched results (several parameter sets) also mix in :class:`BatchMixin`: ``len(r)`` sets,
-``r[i]`` one set, ``r[i:j]`` a smaller batch.
+``r[i]`` one set, ``r[i:j]`` a smaller batch (``MonteCarloResult`` indexes its kept draws,
+``PopulationResult`` its participants, by position or name). A batch's ``to_dict()`` asks
+for one set (``r[0].to_dict()``), as the command line prints one set.
 
 pandas is an optional dependency: ``pip install 'biodyn[pandas]'``.
 """

@@ -541,6 +541,11 @@ class MonteCarloResult:
         """Number of draws."""
         return int(self.n_draws)
 
+    @property
+    def draws_from(self) -> str:
+        """``source`` under its ``--json`` name."""
+        return self.source
+
     def response(self) -> FrequencyResponse:
         """The draws kept (all with ``keep_responses=True``, else the envelope sample)."""
         t = self.transmissibility if self.transmissibility is not None else None

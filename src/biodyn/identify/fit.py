@@ -201,6 +201,11 @@ class FitResult:
         return frequency_response(model, frequencies_hz, self.params)
 
     @property
+    def global_objective(self) -> float:
+        """Eq 3 at the global search's best point under its ``--json`` name (``de_objective``)."""
+        return self.de_objective
+
+    @property
     def eps_T(self) -> float:  # the name of the JSON key and of the paper
         """Eq 2 under its ``--json`` name (the same value as ``eps_t``)."""
         return self.eps_t

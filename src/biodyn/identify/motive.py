@@ -501,6 +501,10 @@ def regression(
 
 
 # ----------------------------------------------------------------------------- fits
+#: results whose to_dict() is being computed (the attribute fallback stays out of it)
+_IN_TO_DICT: set[int] = set()
+
+
 @dataclass(frozen=True)
 class MotiveFit:
     """A fitted set of motive forces and its quality.
@@ -563,6 +567,20 @@ class MotiveFit:
     def period_s(self) -> float:
         """Period of the fit (s)."""
         return self.form.period
+
+    def __getattr__(self, name: str) -> Any:
+        """Every key of :meth:`to_dict` is an attribute too (``fit.n_harmonics``,
+        ``fit.condition_number``...; ``lambda`` only through ``getattr``)."""
+        if name.startswith("_") or "solution" not in self.__dict__ or id(self) in _IN_TO_DICT:
+            raise AttributeError(name)
+        _IN_TO_DICT.add(id(self))  # an attribute missing inside to_dict must not recurse
+        try:
+            d = self.to_dict()
+        finally:
+            _IN_TO_DICT.discard(id(self))
+        if name in d:
+            return d[name]
+        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
     @property
     def bound_active(self) -> bool:

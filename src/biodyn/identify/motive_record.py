@@ -64,6 +64,10 @@ from .motive import (
 __all__ = ["RecordAnalysis", "RecordAnalysisTable", "analyze_record", "format_record_summary"]
 
 
+#: results whose to_dict() is being computed (the attribute fallback stays out of it)
+_IN_TO_DICT: set[int] = set()
+
+
 @dataclass(frozen=True)
 class RecordAnalysis:
     """Results of :func:`analyze_record`.
@@ -130,6 +134,20 @@ class RecordAnalysis:
     windows: list[StrideWindow] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     grf: str = ""
+
+    def __getattr__(self, name: str) -> Any:
+        """Every key of :meth:`to_dict` is an attribute too (``a.r2``, ``a.n_strides``,
+        ``a.period_s``: the medians over the strides)."""
+        if name.startswith("_") or "stride_fits" not in self.__dict__ or id(self) in _IN_TO_DICT:
+            raise AttributeError(name)
+        _IN_TO_DICT.add(id(self))  # an attribute missing inside to_dict must not recurse
+        try:
+            d = self.to_dict()
+        finally:
+            _IN_TO_DICT.discard(id(self))
+        if name in d:
+            return d[name]
+        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
     def all_fits(self) -> list[MotiveFit]:
         """Stride fits and whole-record fits."""

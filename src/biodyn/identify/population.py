@@ -244,6 +244,16 @@ class PopulationResult:
         return ax.figure
 
     @property
+    def n_files(self) -> int:
+        """Number of curve files (participants), the ``n_files`` key of :meth:`to_dict`."""
+        return len(self.participants)
+
+    @property
+    def n_fitted(self) -> int:
+        """Number of participants with parameters."""
+        return len(self.fitted)
+
+    @property
     def fitted(self) -> tuple[ParticipantFit, ...]:
         """The participants with parameters."""
         return tuple(p for p in self.participants if p.ok)
@@ -278,8 +288,8 @@ class PopulationResult:
             "weights": self.weights,
             "seed": self.seed,
             "free": list(self.free),
-            "n_files": len(self.participants),
-            "n_fitted": len(self.fitted),
+            "n_files": self.n_files,
+            "n_fitted": self.n_fitted,
             "mean": {n: num(v) for n, v in zip(names, self.mean, strict=True)},
             "sd": {n: num(v) for n, v in zip(names, self.sd, strict=True)},
             "participants": [
