@@ -485,7 +485,7 @@ def test_model_repr_is_short():
 
 
 @pytest.mark.parametrize("name", ["FrequencyResponse[batch]", "AbsorbedPower[batch]",
-                                  "MonteCarloResult", "PopulationResult"])  # fmt: skip
+                                  "MonteCarloResult", "PopulationResult", "RecordAnalysis"])  # fmt: skip
 def test_batches_index(name, tmp):
     r = build(name, tmp)
     n = len(r)
@@ -497,6 +497,9 @@ def test_batches_index(name, tmp):
         assert r[-1].eps_T == r[-1].eps_t or math.isnan(r[-1].eps_t)
     elif name == "MonteCarloResult":
         np.testing.assert_array_equal(first.transmissibility, r.response().transmissibility[0])
+    elif name == "RecordAnalysis":  # the strides' fits
+        assert first is r.stride_fits[0] and last is r.stride_fits[-1]
+        assert r[:1] == r.stride_fits[:1]
     else:
         values = r.transmissibility if hasattr(r, "transmissibility") else r.power
         got = last.transmissibility if hasattr(last, "transmissibility") else last.power

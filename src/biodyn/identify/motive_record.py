@@ -149,6 +149,25 @@ class RecordAnalysis:
             return d[name]
         raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
 
+    def __len__(self) -> int:
+        """Number of fitted strides."""
+        return len(self.stride_fits)
+
+    def __bool__(self) -> bool:
+        return True
+
+    def __getitem__(self, index: Any) -> Any:
+        """Stride ``index``'s :class:`MotiveFit` (``a[k]`` is ``a.stride_fits[k]``); a slice
+        gives a list of them."""
+        if isinstance(index, slice):
+            return list(self.stride_fits[index])
+        if isinstance(index, bool) or not hasattr(index, "__index__"):
+            raise TypeError(f"index the strides with an int or a slice; got {type(index).__name__}")
+        i, n = int(index), len(self.stride_fits)
+        if not -n <= i < n:
+            raise IndexError(f"stride {i} out of range for {n} fitted strides")
+        return self.stride_fits[i]
+
     def all_fits(self) -> list[MotiveFit]:
         """Stride fits and whole-record fits."""
         return [*self.stride_fits, *(f for f in (self.fixed_period, self.phase_locked) if f)]
