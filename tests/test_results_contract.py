@@ -91,9 +91,13 @@ def _sensitivity(method: str) -> Any:
     return sensitivity(M, "alpha", method=method, n=n, factors="k_e,k_a,c_a", seed=0, label="alpha")
 
 
-def _exposure(tmp: str) -> Any:
+def _exposure(tmp: str, duration_h: float | None = None) -> Any:
     return biodyn.exposure(
-        M, biodyn.read_acceleration(_accel_file(tmp)), "beta", params_label="beta"
+        M,
+        biodyn.read_acceleration(_accel_file(tmp)),
+        "beta",
+        params_label="beta",
+        duration_h=duration_h,
     )
 
 
@@ -116,6 +120,7 @@ CASES: dict[str, Any] = {
     "AbsorbedPower": lambda tmp: biodyn.absorbed_power(M, F, "alpha"),
     "AbsorbedPower[batch]": lambda tmp: biodyn.absorbed_power(M, F, _sets()),
     "ExposureResult": _exposure,
+    "ExposureResult[daily]": lambda tmp: _exposure(tmp, duration_h=2.0),  # A(8), exposure VDV
     "FitResult": lambda tmp: _fit(),
     "MonteCarloResult": lambda tmp: biodyn.monte_carlo(
         M, "alpha", n=30, sd=0.2, seed=3, frequencies_hz=F, label="alpha"
@@ -291,6 +296,20 @@ def _cli_case(name: str, tmp: str) -> tuple[list[str], set[str]]:
             ["exposure", "fas7", "--accel", _accel_file(tmp), "--params", "beta", "--json"],
             {"record_sha256"},  # the command adds the record's checksum
         ),
+        "ExposureResult[daily]": (
+            [
+                "exposure",
+                "fas7",
+                "--accel",
+                _accel_file(tmp),
+                "--params",
+                "beta",
+                "--duration-h",
+                "2",
+                "--json",
+            ],
+            {"record_sha256"},
+        ),
         "FitResult": (
             [
                 "fit",
@@ -380,8 +399,8 @@ def _cli_case(name: str, tmp: str) -> tuple[list[str], set[str]]:
 
 @pytest.mark.parametrize(
     "name",
-    ["FrequencyResponse", "ModalResult", "AbsorbedPower", "ExposureResult", "FitResult",
-     "MonteCarloResult", "RecordAnalysis", "SensitivityResult", "SensitivityResult[morris]"],
+    ["FrequencyResponse", "ModalResult", "AbsorbedPower", "ExposureResult",
+     "ExposureResult[daily]", "FitResult", "MonteCarloResult", "RecordAnalysis", "SensitivityResult", "SensitivityResult[morris]"],
 )  # fmt: skip
 def test_to_dict_is_the_command_lines_json(name, tmp, capsys):
     args, ignore = _cli_case(name, tmp)
@@ -523,7 +542,7 @@ def _check_plot(name: str, r: Any, ax: Any) -> None:
         for i in range(len(r.elements)):
             np.testing.assert_array_equal(ys[i], r.power[:, i])
         np.testing.assert_array_equal(ys[len(r.elements)], r.input_power)
-    elif name == "ExposureResult":
+    elif name.startswith("ExposureResult"):
         heights = np.array([p.get_height() for p in ax.patches])
         np.testing.assert_array_equal(heights, np.concatenate([r.rms_ms2, r.mtvv_ms2]))
     elif name == "FitResult":
