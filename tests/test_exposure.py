@@ -225,6 +225,12 @@ def test_read_c3d_analog_channel(tmp_path):
     np.testing.assert_allclose(rec2.acceleration_ms2, 2 * sig, rtol=1e-6, atol=1e-6)
     with pytest.raises(DataFileError, match="no analog channel 'nope'"):
         read_acceleration(p, channel="nope")
+    # a channel number counts from 1 (as FORCE_PLATFORM:CHANNEL and the CSV column options)
+    rec3 = read_acceleration(p, channel="2")
+    np.testing.assert_array_equal(rec3.acceleration_ms2, rec2.acceleration_ms2)
+    for bad in ("0", "3"):
+        with pytest.raises(DataFileError, match=r"channels count from 1 \(1 to 2"):
+            read_acceleration(p, channel=bad)
 
 
 def test_record_from_array_validation():

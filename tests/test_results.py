@@ -135,13 +135,15 @@ def test_to_control_matches_frequency_response():
 
 def test_top_level_api_and_one_column_convention():
     from biodyn.data import walking_grf_path
-    from biodyn.io.grf import read_grf as read_zero_based
+    from biodyn.io.grf import read_grf as read_low_level
 
     for name in ("fit", "monte_carlo", "fit_motive_forces", "read_grf", "modes", "exposure"):
         assert callable(getattr(biodyn, name))
+    # one convention: columns count from 1 in biodyn.read_grf and biodyn.io.grf.read_grf alike
     a = biodyn.read_grf(walking_grf_path(), time_column=1, force_column=2)
-    b = read_zero_based(walking_grf_path(), time_column=0, force_column=1)
+    b = read_low_level(walking_grf_path(), time_column=1, force_column=2)
     np.testing.assert_array_equal(a.force, b.force)
     np.testing.assert_array_equal(a.t, b.t)
-    with pytest.raises(BiodynError, match="1-based"):
-        biodyn.read_grf(walking_grf_path(), time_column=0)
+    for reader in (biodyn.read_grf, read_low_level):
+        with pytest.raises(BiodynError, match="1-based"):
+            reader(walking_grf_path(), time_column=0)

@@ -1,7 +1,7 @@
 """Top-level conveniences that follow the command line's conventions.
 
-``biodyn.read_grf`` counts columns from 1, as ``biodyn motive-forces --time-column`` does (the
-low-level :func:`biodyn.io.grf.read_grf` keeps its zero-based indices for existing callers);
+``biodyn.read_grf`` counts columns from 1, as ``biodyn motive-forces --time-column`` does and as
+:func:`biodyn.io.grf.read_grf` (which it calls) does: one convention in the whole package;
 ``biodyn.fit_motive_forces`` takes a record or a file and runs the whole-record walking fit of
 ``biodyn motive-forces`` (:func:`biodyn.identify.motive_record.analyze_record`).
 """
@@ -10,8 +10,6 @@ from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
-
-from .errors import BiodynError
 
 __all__ = ["fit_motive_forces", "read_grf"]
 
@@ -23,6 +21,7 @@ def read_grf(
     force_column: int = 2,
     delimiter: str | None = "auto",
     header: bool | None = None,
+    left_force_column: int | None = None,
 ) -> Any:
     """Read a time and vertical-force file, columns counted from 1 (as on the command line).
 
@@ -35,24 +34,28 @@ def read_grf(
         ``","``, ``";"``, ``"\\t"``, ``None`` (whitespace) or ``"auto"``.
     header : bool or None
         Whether the first row is a header (None: detect).
+    left_force_column : int or None
+        1-based column of the left foot's force (two plates); ``force_column`` is then the
+        right foot's.
 
     Returns
     -------
     biodyn.io.grf.GroundForceRecord
+
+    Raises
+    ------
+    biodyn.errors.DataFileError
+        A column 0 or below ("columns are 1-based"), and every problem of the file.
     """
     from .io.grf import read_grf as _read
 
-    for label, c in (("time_column", time_column), ("force_column", force_column)):
-        if isinstance(c, bool) or not isinstance(c, int) or c < 1:
-            raise BiodynError(
-                f"{label} is 1-based (as on the command line); give 1 or more, got {c!r}"
-            )
     return _read(
         path,
         delimiter=delimiter,
-        time_column=time_column - 1,
-        force_column=force_column - 1,
+        time_column=time_column,
+        force_column=force_column,
         header=header,
+        left_force_column=left_force_column,
     )
 
 

@@ -146,8 +146,9 @@ def read_acceleration(path: str | Path, *, channel: str | None = None) -> Accele
         ``#`` and one header line are skipped. ``.c3d``: an analog channel read with ezc3d
         (optional dependency), in the file's units, which must be m/s^2.
     channel : str, optional
-        C3D analog channel label (default: the only channel, or one whose label contains
-        "acc").
+        C3D analog channel: its label, or its number counted from 1 (as the file's
+        ``FORCE_PLATFORM:CHANNEL`` and every column option of biodyn count). Default: the only
+        channel, or the one whose label contains "acc".
 
     Raises
     ------
@@ -228,6 +229,16 @@ def _read_c3d(p: Path, channel: str | None) -> AccelerationRecord:
             )
     elif channel in labels:
         idx = labels.index(channel)
+    elif channel.strip().lstrip("+-").isdigit():
+        # a channel number counts from 1, as C3D's FORCE_PLATFORM:CHANNEL, --plate and the CSV
+        # column options do
+        num = int(channel)
+        if not 1 <= num <= len(labels):
+            raise DataFileError(
+                f"C3D file {p}: analog channel {num} does not exist; channels count from 1 "
+                f"(1 to {len(labels)}: {', '.join(labels)})"
+            )
+        idx = num - 1
     else:
         raise DataFileError(f"C3D file {p} has no analog channel {channel!r}; has {labels}")
     a = np.asarray(c["data"]["analogs"][0, idx, :], dtype=float)

@@ -46,8 +46,34 @@ def test_read_with_header_and_semicolons(tmp_path):
     p.write_text("time_s;Fz_N;other\n0.0;1.5;x\n0.01;2.5;y\n")
     rec = read_grf(p)
     np.testing.assert_array_equal(rec.force, [1.5, 2.5])
-    rec2 = read_grf(p, time_column=0, force_column=1, delimiter=";", header=True)
+    rec2 = read_grf(p, time_column=1, force_column=2, delimiter=";", header=True)
     np.testing.assert_array_equal(rec2.t, [0.0, 0.01])
+
+
+def test_columns_count_from_1_in_the_reader_the_api_and_the_cli(tmp_path, capsys):
+    # three columns; the force wanted is the third: column 3 in every entry point
+    import biodyn
+
+    p = tmp_path / "g.csv"
+    p.write_text("t,other,fz,left\n0.0,9,1.5,7\n0.01,9,2.5,8\n")
+    for rec in (
+        read_grf(p, time_column=1, force_column=3, left_force_column=4),
+        biodyn.read_grf(p, time_column=1, force_column=3, left_force_column=4),
+    ):
+        np.testing.assert_array_equal(rec.force, [1.5, 2.5])
+        np.testing.assert_array_equal(rec.force_left, [7.0, 8.0])
+    # the defaults are columns 1 and 2 (time, force)
+    np.testing.assert_array_equal(read_grf(p).force, [9.0, 9.0])
+    for bad in ({"time_column": 0}, {"force_column": -1}, {"left_force_column": 0}):
+        with pytest.raises(DataFileError, match="1-based, counted from 1") as exc:
+            read_grf(p, **bad)
+        assert "\n" not in str(exc.value)
+    with pytest.raises(DataFileError, match="distinct"):
+        read_grf(p, time_column=2, force_column=2)
+    # the command line refuses column 0 the same way, in one line
+    code = main(["motive-forces", "--grf", str(p), "--time-column", "0", "--json"])
+    err = capsys.readouterr().err
+    assert code == 2 and "1-based" in err and err.count("\n") == 1
 
 
 def _lines(rows: list[str]) -> str:

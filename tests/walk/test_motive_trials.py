@@ -249,7 +249,12 @@ def test_c3d_two_plates_round_trip(tmp_path, capsys, record, events):
     code = main(["motive-forces", "--grf", path, "--plate", "1", "--left-plate", "Fz2", "--json"])
     s = json.loads(capsys.readouterr().out)
     assert code == 0 and s["r2_left"] is not None and s["r2"] >= 0.98
-    code = main(["motive-forces", "--grf", path, "--plate", "7"])
+    for bad in ("7", "0"):  # two platforms, numbered from 1 like every biodyn column option
+        code = main(["motive-forces", "--grf", path, "--plate", bad])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1 and f"no force platform {bad};" in err[0]
+        assert "numbered from 1 (1 to 2)" in err[0]
+    code = main(["motive-forces", "--grf", path, "--plate", "Fz9"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "no force platform or analog channel named" in err[0]
 

@@ -37,7 +37,9 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg,
         help="plate acceleration: CSV (time s, acceleration m/s^2) or C3D analog channel "
         "(default: the shipped SYNTHETIC example record)",
     )
-    p.add_argument("--channel", metavar="LABEL", help="C3D analog channel label")
+    p.add_argument(
+        "--channel", metavar="LABEL|N", help="C3D analog channel: label or number (from 1)"
+    )
     add_params_argument(p)
     add_layer_argument(p)
     p.add_argument(

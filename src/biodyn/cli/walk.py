@@ -293,13 +293,8 @@ def _read_record(args: argparse.Namespace) -> Any:
         raise BiodynError(
             "--time-column, --force-column and --left-force-column are 1-based; give 1 or more"
         )
-    return read_grf(
-        path,
-        delimiter=delim,
-        time_column=tc - 1,
-        force_column=fc - 1,
-        left_force_column=None if lc is None else lc - 1,
-    )
+    # biodyn.io.grf.read_grf counts columns from 1, as these options do
+    return read_grf(path, delimiter=delim, time_column=tc, force_column=fc, left_force_column=lc)
 
 
 def _record_in_newtons(args: argparse.Namespace, rec: Any, mass: Any, model: Any) -> Any:

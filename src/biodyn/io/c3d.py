@@ -8,6 +8,11 @@ force of a platform is its third channel (Fz) for platform types 1, 2 and 4, and
 four vertical channels (5-8) for type 3 (Kistler-style). Units are taken from the file
 (``N``, ``kN`` or ``lbf``).
 
+Numbering: platforms and analog channels count from 1, as the file's ``FORCE_PLATFORM:CHANNEL``
+entries do and as every column option of biodyn does (``--time-column``, ``--force-column``,
+``biodyn.io.grf.read_grf``); the indices used internally (``channels`` of a platform) are the
+0-based positions in ezc3d's analog array, and messages print them 1-based.
+
 Install the reader with ``pip install biodyn[c3d]`` (it is the maintained ezc3d package).
 """
 
@@ -108,6 +113,11 @@ def _choose(path: Path, plates: list[dict[str, Any]], labels: list[str], name: s
     low = [lab.lower() for lab in labels]
     if key.lower() in low:  # a channel by its analog label (the vertical channel itself)
         return [low.index(key.lower())]
+    if key.lstrip("+-").isdigit():
+        raise DataFileError(
+            f"{path}: no force platform {key}; platforms are numbered from 1 (1 to "
+            f"{len(plates)}), as C3D's FORCE_PLATFORM:CHANNEL and biodyn's column options count"
+        )
     avail = ", ".join(
         f"{pl['number']} ({'+'.join(pl['channel_labels'])})"
         + (f" {pl['label']}" if pl["label"] else "")

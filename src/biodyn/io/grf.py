@@ -1,9 +1,14 @@
 """Read measured vertical ground reaction forces from delimited text (CSV) files.
 
 The file holds one row per sample with a time column in seconds and a vertical force column in
-newtons. A header row is optional (it is detected: a first row whose chosen cells are not
-numbers). The delimiter is detected among comma, semicolon, tab and whitespace unless given.
-Every problem ends in one :class:`~biodyn.errors.DataFileError` whose one-line message names the
+newtons. Columns count from 1, everywhere in biodyn (this reader, :func:`biodyn.read_grf` and
+``biodyn motive-forces --time-column/--force-column/--left-force-column``): the defaults are
+time in column 1 and force in column 2, and a column 0 or below is refused with a one-line
+error. (This reader counted from 0 until issue 10 made one convention: a call that still passes
+``time_column=0`` fails loudly; one that passed only ``force_column=k`` zero-based now reads
+the column to its left, so check such calls.) A header row is optional (it is detected: a
+first row whose chosen cells are not numbers). The delimiter is detected among comma,
+semicolon, tab and whitespace unless given. Every problem ends in one :class:`~biodyn.errors.DataFileError` whose one-line message names the
 file, the line and the column, and says what to fix.
 """
 
@@ -106,8 +111,8 @@ def read_grf(
     path: str | Path,
     *,
     delimiter: str | None = "auto",
-    time_column: int = 0,
-    force_column: int = 1,
+    time_column: int = 1,
+    force_column: int = 2,
     header: bool | None = None,
     left_force_column: int | None = None,
 ) -> GroundForceRecord:
@@ -121,11 +126,12 @@ def read_grf(
         Column separator: ``","``, ``";"``, ``"\\t"``, ``None`` for any whitespace, or
         ``"auto"`` (default) to detect one of those.
     time_column, force_column : int
-        Zero-based column indices of the time (s) and the force (N).
+        Columns of the time (s) and the force (N), counted from 1 as on the command line
+        (defaults 1 and 2).
     header : bool or None
         Whether the first row is a header; ``None`` detects it (first row not numeric).
     left_force_column : int or None
-        Zero-based column of the left foot's force (two plates or a split-belt treadmill);
+        Column (counted from 1) of the left foot's force (two plates or a split-belt treadmill);
         ``force_column`` is then the right foot's.
 
     Returns
@@ -135,9 +141,25 @@ def read_grf(
     Raises
     ------
     DataFileError
-        Missing or empty file, too few columns, a non-numeric cell, NaN or infinite values, or
-        times that do not strictly increase. The message is one line naming the place.
+        Missing or empty file, too few columns, a non-numeric cell, NaN or infinite values,
+        times that do not strictly increase, or a column below 1. The message is one line
+        naming the place.
     """
+    given = {"time_column": time_column, "force_column": force_column}
+    if left_force_column is not None:
+        given["left_force_column"] = left_force_column
+    for label, c in given.items():
+        if isinstance(c, bool) or not isinstance(c, int | np.integer):
+            raise DataFileError(f"{label} must be a whole column number counted from 1; got {c!r}")
+        if c < 1:
+            raise DataFileError(
+                f"{label} = {c}: columns are 1-based, counted from 1 as on the command line "
+                "(--time-column 1 is the first column); give 1 or more"
+            )
+    if len(set(given.values())) != len(given):
+        raise DataFileError(
+            ", ".join(f"{k} ({v})" for k, v in given.items()) + " must be distinct columns"
+        )
     p = Path(path)
     if not p.is_file():
         raise DataFileError(f"force file {p} does not exist; give the path of a CSV file")
@@ -154,12 +176,10 @@ def read_grf(
         raise DataFileError(
             f"delimiter must be ',', ';', a tab, None (whitespace) or 'auto'; got {delimiter!r}"
         )
-    cols = [time_column, force_column] + ([] if left_force_column is None else [left_force_column])
-    if min(cols) < 0 or len(set(cols)) != len(cols):
-        raise DataFileError(
-            f"time_column ({time_column}), force_column ({force_column}) and left_force_column "
-            f"({left_force_column}) must be distinct non-negative column indices"
-        )
+    # zero-based indices of the cells from here on; messages print the 1-based column
+    ti, fi = int(time_column) - 1, int(force_column) - 1
+    li = None if left_force_column is None else int(left_force_column) - 1
+    cols = [ti, fi] + ([] if li is None else [li])
     need = max(cols) + 1
     rows: list[tuple[int, list[str]]] = [
         (i + 1, _split(ln, delim)) for i, ln in enumerate(lines) if ln.strip()
@@ -177,16 +197,16 @@ def read_grf(
     t = np.empty(n)
     f = np.empty(n)
     fl = np.empty(n)
-    names = {time_column: "time", force_column: "force"}
-    dests = [(time_column, t), (force_column, f)]
-    if left_force_column is not None:
-        names[left_force_column] = "left force"
-        dests.append((left_force_column, fl))
+    names = {ti: "time", fi: "force"}
+    dests = [(ti, t), (fi, f)]
+    if li is not None:
+        names[li] = "left force"
+        dests.append((li, fl))
     for k, (lineno, cells) in enumerate(rows):
         if len(cells) < need:
             raise DataFileError(
                 f"{p}:{lineno}: {len(cells)} column(s), need at least {need} "
-                f"(time in column {time_column + 1}, force in column {force_column + 1}); "
+                f"(time in column {time_column}, force in column {force_column}); "
                 "check the delimiter"
             )
         for col, dest in dests:
@@ -209,7 +229,7 @@ def read_grf(
             f"{p}:{rows[k + 1][0]}: time {t[k + 1]:g} s does not increase on the previous "
             f"row's {t[k]:g} s; times must be strictly increasing (time going backwards?)"
         )
-    return GroundForceRecord(t, f, str(p), fl if left_force_column is not None else None)
+    return GroundForceRecord(t, f, str(p), fl if li is not None else None)
 
 
 #: Accepted force units and their factor to newtons (``BW`` needs the body weight).
