@@ -162,3 +162,169 @@ def test_optional_section_monte_carlo(tmp_path):
     page = out.read_text(encoding="utf-8")
     assert "<h2>Monte Carlo</h2>" in page and "<h2>Model</h2>" not in page
     assert "Draws seeded with 3." in page
+
+
+# ---------------------------------------------------------------- fit and walking sections
+def _sections(page: str) -> dict[str, str]:
+    """The page cut at its <h2> headings: heading -> HTML up to the next heading."""
+    parts = re.split(r"<h2>(.*?)</h2>", page)
+    return {parts[i]: parts[i + 1] for i in range(1, len(parts) - 1, 2)}
+
+
+def _provenance(page: str) -> dict[str, str]:
+    """The provenance table (first table of the page) as item -> value, HTML unescaped."""
+    import html
+
+    table = page[page.index('<div class="prov">') : page.index("</div>")]
+    rows = re.findall(r"<tr><td>(.*?)</td><td>(.*?)</td></tr>", table)
+    return {html.unescape(k): html.unescape(v) for k, v in rows}
+
+
+def _colour_fraction(b64: str) -> float:
+    """Share of a PNG's pixels that are coloured (data: lines, areas, shading), not the white
+    background or the black and grey of axes and text."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(io.BytesIO(base64.b64decode(b64))).convert("RGB")).astype(int)
+    return float(((rgb.max(axis=2) - rgb.min(axis=2)) > 40).mean())
+
+
+def _ink(b64: str) -> float:
+    """Share of a PNG's pixels that differ from its background (the corner pixel)."""
+    import base64
+    import io
+
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(io.BytesIO(base64.b64decode(b64))).convert("RGB")).astype(int)
+    return float((np.abs(rgb - rgb[0, 0]).max(axis=2) > 30).mean())
+
+
+FIT_WALK_SEED = 5
+
+
+@pytest.fixture(scope="module")
+def fit_walk_report(tmp_path_factory):
+    """A study with only the fit (tiny budget, SYNTHETIC curves) and walking sections (two
+    strides of a seven-second excerpt of the shipped record), through the command line."""
+    d = tmp_path_factory.mktemp("fitwalk")
+    curves = d / "curves.csv"
+    curves.write_bytes(data_path("fas7_synthetic_beta.csv").read_bytes())
+    cfg = d / "study.toml"
+    cfg.write_text(
+        f'[report]\nparams = ["beta"]\nsections = ["fit", "walking"]\nseed = {FIT_WALK_SEED}\n'
+        '[fit]\ndata = "curves.csv"\nweights = "beta"\nmaxiter = 2\npopsize = 2\n'
+        "ls_max_nfev = 5\n"
+        "[walking]\nmax_strides = 2\nwindow = [534.0, 541.0]\nwhole_record = false\n"
+        "time_column = 1\nforce_column = 2\n"
+    )
+    out = d / "report.html"
+    assert main(["report", str(cfg), "--out", str(out)]) == 0
+    return out, cfg, curves
+
+
+def test_fit_and_walking_sections_with_figures_and_provenance(fit_walk_report):
+    import html
+
+    import biodyn
+    from biodyn.data import walking_grf_path
+
+    out, cfg, curves = fit_walk_report
+    page = out.read_text(encoding="utf-8")
+    sec = _sections(page)
+    assert list(sec) == ["Fit", "Walking fit"]  # only the sections asked for, in order
+    # every figure inline and showing data
+    imgs = {
+        name: re.findall(r'<img [^>]*src="data:image/png;base64,([^"]+)"', sec[name])
+        for name in sec
+    }
+    assert len(imgs["Fit"]) == 1 and len(imgs["Walking fit"]) == 3
+    for b64 in imgs["Walking fit"]:
+        # coloured curves and stance shading: the sparsest figure (R^2 per stride) has about
+        # 1 % coloured pixels, the shaded profiles 20 %; axes, text and background have none
+        assert _colour_fraction(b64) > 0.004
+    assert "SYNTHETIC curves" in sec["Fit"]
+    # provenance: version, seed, the command as run, and checksums that match the files
+    prov = _provenance(page)
+    assert prov["biodyn"] == biodyn.__version__
+    assert prov["seed"] == str(FIT_WALK_SEED)
+    assert prov["command line"] == f"biodyn report {cfg} --out {out}"
+    assert prov["configuration"] == f"{cfg} sha256 {_sha(cfg)}"
+    assert prov["model file sha256"] == _sha(builtin_path("fas7"))
+    assert prov["fit data"] == f"{curves} sha256 {_sha(curves)}"
+    assert prov["walking record"] == f"{walking_grf_path()} sha256 {_sha(walking_grf_path())}"
+    assert f"seed {FIT_WALK_SEED}" in prov["fit settings"] and "maxiter 2" in prov["fit settings"]
+    assert "window (534.0, 541.0)" in prov["walking fit settings"]
+    assert "(columns counted from 1)" in prov["walking fit settings"]
+    # the provenance is enough to reproduce the numbers: the same fit and walking fit through
+    # the public API give the printed values (deterministic given the seed, so to the digits
+    # printed: the summary's 5 significant figures, the table's 4)
+    fit = biodyn.fit(
+        biodyn.models.fas7(),
+        curves,
+        "beta",
+        start="beta",
+        seed=FIT_WALK_SEED,
+        maxiter=2,
+        popsize=2,
+        ls_max_nfev=5,
+    )
+    assert f"objective eq 3 (printed) = {fit.objective:.5g}" in html.unescape(sec["Fit"])
+    # the fit figure is black and grey as the paper's Figure 2, so it is compared with the same
+    # figure redrawn with every curve and band removed: the curves add over 70 % more ink
+    # (measured 5.6 % against 3.3 % of the pixels); a blank or data-less figure adds none
+    from biodyn.io.curves import read_curves
+    from biodyn.plots.identify import plot_fit
+    from biodyn.report import _figure
+
+    frame = plot_fit(fit, biodyn.models.fas7(), read_curves(curves))
+    for ax in frame.axes:
+        for artist in [*ax.lines, *ax.collections]:
+            artist.remove()
+    empty = re.search(r'base64,([^"]+)"', _figure(frame, "frame only")).group(1)
+    assert _ink(imgs["Fit"][0]) > 1.3 * _ink(empty) > 0
+    walk = biodyn.fit_motive_forces(
+        walking_grf_path(), max_strides=2, window=(534.0, 541.0), whole_record=False
+    )
+    r2 = float(np.median([f.r2 for f in walk.stride_fits]))
+    assert f"<tr><td>strides fitted</td><td>{len(walk.stride_fits)}</td></tr>" in sec["Walking fit"]
+    assert f"<tr><td>R^2 (median over strides)</td><td>{r2:.4g}</td></tr>" in sec["Walking fit"]
+
+
+def test_colour_check_catches_an_empty_figure():
+    # the check above must be able to fail: an axis frame with ticks and labels but no data
+    import matplotlib.pyplot as plt
+
+    from biodyn.report import _figure
+
+    fig, ax = plt.subplots()
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_title("nothing drawn")
+    b64 = re.search(r'base64,([^"]+)"', _figure(fig, "empty")).group(1)
+    assert _colour_fraction(b64) == 0.0
+    blank = plt.figure(figsize=(2, 2))
+    blank.patch.set_facecolor("white")
+    b64 = re.search(r'base64,([^"]+)"', _figure(blank, "blank")).group(1)
+    assert _ink(b64) == 0.0
+
+
+def test_fit_and_walking_report_in_headless_chromium(fit_walk_report, tmp_path):
+    log, shot = _chromium(fit_walk_report[0], tmp_path)
+    assert _console_messages(log) == []
+    assert _figure_bands(shot) >= 3  # fit panels, measured/simulated T1, shaded profiles
+
+
+def test_walking_section_errors_are_one_line(tmp_path, capsys):
+    cfg = tmp_path / "w.toml"
+    cfg.write_text('[report]\nsections = ["walking"]\n[walking]\nrecord = "none.csv"\n')
+    code = main(["report", str(cfg), "--out", str(tmp_path / "x.html")])
+    err = capsys.readouterr().err
+    assert code == 2 and "[walking] record" in err and err.count("\n") == 1
+    cfg.write_text('[report]\nsections = ["walking"]\n[walking]\ntime_column = 0\n')
+    code = main(["report", str(cfg), "--out", str(tmp_path / "x.html")])
+    err = capsys.readouterr().err
+    assert code == 2 and "1-based" in err and err.count("\n") == 1
+    assert not (tmp_path / "x.html").exists()

@@ -159,8 +159,9 @@ class AbsorbedPower(BatchMixin, ResultMixin):
 
         ``kind="lines"`` (default): one line per element on a logarithmic power axis, so that
         elements absorbing a thousandth of the total stay visible, with the plate's input power
-        dashed. ``kind="stacked"``: stacked shares of the absorbed power (0-100 %), elements
-        under 1 % of the band total listed in the legend as such.
+        dashed. ``kind="stacked"``: stacked shares of the absorbed power (0-100 %) and, on a
+        second panel zoomed to their total, the elements under 5 % of the band
+        (:func:`biodyn.plots.fas.plot_power_stacked`; ``ax`` may be one Axes or a pair).
         """
         import matplotlib.pyplot as plt
 
@@ -168,26 +169,22 @@ class AbsorbedPower(BatchMixin, ResultMixin):
             raise BiodynError("plot needs a single parameter set; index the batch first: p[0]")
         if kind not in ("lines", "stacked"):
             raise BiodynError(f"kind must be 'lines' or 'stacked'; got {kind!r}")
+        if kind == "stacked":
+            from .plots.fas import plot_power_stacked
+
+            return plot_power_stacked(self, ax=ax)
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 4))
         f = self.frequency_hz
         title = f"{self.model_name} {self.label}".strip() or "model"
-        if kind == "lines":
-            for i, e in enumerate(self.elements):
-                ax.plot(f, self.power[:, i], lw=1.2, label=e)
-            ax.plot(f, self.input_power, "k--", lw=1, label="input (plate)")
-            ax.set_yscale("log")
-            positive = self.power[self.power > 0]
-            if positive.size:
-                ax.set_ylim(max(positive.min(), self.input_power.max() * 1e-6), None)
-            ax.set_ylabel("absorbed power / plate velocity$^2$ (W s$^2$/m$^2$)")
-        else:
-            share = 100 * self.share()
-            band = share.mean(axis=0)
-            labels = [e if band[i] >= 1 else f"{e} (<1 %)" for i, e in enumerate(self.elements)]
-            ax.stackplot(f, share.T, labels=labels, alpha=0.85)
-            ax.set_ylim(0, 100)
-            ax.set_ylabel("share of absorbed power (%)")
+        for i, e in enumerate(self.elements):
+            ax.plot(f, self.power[:, i], lw=1.2, label=e)
+        ax.plot(f, self.input_power, "k--", lw=1, label="input (plate)")
+        ax.set_yscale("log")
+        positive = self.power[self.power > 0]
+        if positive.size:
+            ax.set_ylim(max(positive.min(), self.input_power.max() * 1e-6), None)
+        ax.set_ylabel("absorbed power / plate velocity$^2$ (W s$^2$/m$^2$)")
         ax.set_xlabel("frequency (Hz)")
         ax.set_title(f"{title}: power absorbed per element", fontsize=9)
         ax.legend(fontsize=7, ncol=3)

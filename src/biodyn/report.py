@@ -41,11 +41,16 @@ Configuration file (every table optional except ``[report]``)::
     [fit]                             # section "fit"
     data = "curves.csv"
     weights = "alpha"
-    maxiter = 30
+    maxiter = 30                      # also popsize, ls_max_nfev (least-squares budget)
 
     [walking]                         # section "walking"
     record = "grf.csv"                # default: the shipped real walking record
+    time_column = 1                   # columns count from 1, as everywhere in biodyn
+    force_column = 2
     max_strides = 3
+    window = [534.0, 541.0]           # optional: the part of the record fitted (s)
+    whole_record = true               # also the whole-window fits (default true)
+    form = "fourier"
 """
 
 from __future__ import annotations
@@ -107,8 +112,16 @@ _KEYS = {
     "layer": {"stiffness", "damping", "mass"},
     "exposure": {"record", "weighting", "duration_h", "channel"},
     "montecarlo": {"n", "sd"},
-    "fit": {"data", "weights", "maxiter", "popsize"},
-    "walking": {"record", "max_strides", "form"},
+    "fit": {"data", "weights", "maxiter", "popsize", "ls_max_nfev"},
+    "walking": {
+        "record",
+        "max_strides",
+        "form",
+        "window",
+        "whole_record",
+        "time_column",
+        "force_column",
+    },
 }
 
 
@@ -241,13 +254,10 @@ def build_report(cfg: ReportConfig, *, command_line: str = "") -> str:
     from .plots.fas import plot_model
     from .power import absorbed_power
 
-    model = get(cfg.model)
-    model_file = cfg.model if cfg.model.endswith(".toml") else str(builtin_path(cfg.model))
-    if cfg.model.endswith(".toml"):
-        model_file = _resolve(cfg, cfg.model)
-        from .model import load_model
-
-        model = load_model(model_file)
+    # a model file is relative to the configuration file (resolved before it is read)
+    model_file = _resolve(cfg, cfg.model) if cfg.model.endswith(".toml") else ""
+    model = get(model_file or cfg.model)
+    model_file = model_file or str(builtin_path(cfg.model))
     names = cfg.params or ((model.default_set,) if model.default_set else ())
     if not names:
         raise BiodynError(f"model {model.name} has no default parameter set; give --params")
@@ -355,7 +365,11 @@ def build_report(cfg: ReportConfig, *, command_line: str = "") -> str:
         for s in sets:
             pw = absorbed_power(model, f_pos, s)
             body.append(
-                _figure(pw.plot(), f"{model.name} {s.set_name}: power absorbed per element")
+                _figure(
+                    pw.plot(kind="stacked"),
+                    f"{model.name} {s.set_name}: power absorbed per element (stacked shares; "
+                    "the elements under 5 % again on a log axis)",
+                )
             )
             total = pw.power.sum(axis=0)
             share = total / total.sum()
@@ -501,23 +515,47 @@ def build_report(cfg: ReportConfig, *, command_line: str = "") -> str:
         path = _resolve(cfg, str(fc["data"]))
         curves = read_curves(path)
         provenance.append(("fit data", f"{path} sha256 {_sha256(path)}"))
+        settings: dict[str, Any] = {
+            "weights": str(fc.get("weights", "alpha")),
+            "maxiter": int(fc.get("maxiter", 30)),
+            "popsize": int(fc.get("popsize", 4)),
+            "ls_max_nfev": int(fc.get("ls_max_nfev", 60)),
+        }
+        provenance.append(
+            (
+                "fit settings",
+                f"start {sets[0].set_name}, seed {cfg.seed}, "
+                + ", ".join(f"{k} {v}" for k, v in settings.items()),
+            )
+        )
         fit_res = fit(
             model,
             curves,
-            str(fc.get("weights", "alpha")),
+            settings["weights"],
             start=sets[0],
             seed=cfg.seed,
-            maxiter=int(fc.get("maxiter", 30)),
-            popsize=int(fc.get("popsize", 4)),
+            maxiter=settings["maxiter"],
+            popsize=settings["popsize"],
+            ls_max_nfev=settings["ls_max_nfev"],
         )
         body.append("<h2>Fit</h2>")
+        kind = "SYNTHETIC curves" if curves.synthetic else "curves"
         body.append(
-            _figure(plot_fit(fit_res, model, curves), f"{model.name}: fit to {Path(path).name}")
+            f"<p>Fit of {html.escape(model.name)} to the {kind} of "
+            f"{html.escape(Path(path).name)}, started from {html.escape(sets[0].set_name)} "
+            f"(differential evolution seeded with {cfg.seed}, then least squares).</p>"
+        )
+        body.append(
+            _figure(
+                plot_fit(fit_res, model, curves),
+                f"{model.name}: fit to {Path(path).name} ({kind})",
+            )
         )
         body.append(_pre(fit_res.summary()))
 
     if "walking" in cfg.sections:
         from .api import fit_motive_forces, read_grf
+        from .plots.walk import plot_fit as plot_walk_fit
         from .plots.walk import plot_force_profiles_gait, plot_strides
 
         wk = cfg.walking
@@ -527,25 +565,78 @@ def build_report(cfg: ReportConfig, *, command_line: str = "") -> str:
             from .data import walking_grf_path
 
             path = str(walking_grf_path())
+        if not Path(path).is_file():
+            raise BiodynError(f"[walking] record {path} does not exist; give a force file")
         provenance.append(("walking record", f"{path} sha256 {_sha256(path)}"))
-        analysis = fit_motive_forces(
-            read_grf(path),
-            max_strides=int(wk.get("max_strides", 3)),
-            form=str(wk.get("form", "fourier")),
+        window = wk.get("window")
+        if window is not None and not (
+            isinstance(window, list | tuple) and len(window) == 2
+        ):  # a one-line error rather than a TypeError deep in the fit
+            raise BiodynError(f"[walking] window must be [t0, t1] in seconds; got {window!r}")
+        opts: dict[str, Any] = {
+            "max_strides": int(wk.get("max_strides", 3)),
+            "form": str(wk.get("form", "fourier")),
+            "whole_record": bool(wk.get("whole_record", True)),
+        }
+        if window is not None:
+            opts["window"] = (float(window[0]), float(window[1]))
+        columns = {
+            "time_column": int(wk.get("time_column", 1)),
+            "force_column": int(wk.get("force_column", 2)),
+        }
+        provenance.append(
+            (
+                "walking fit settings",
+                ", ".join(f"{k} {v}" for k, v in {**columns, **opts}.items())
+                + " (columns counted from 1)",
+            )
         )
+        grf = read_grf(
+            path, time_column=columns["time_column"], force_column=columns["force_column"]
+        )
+        analysis = fit_motive_forces(grf, **opts)
+        name = Path(path).name
         body.append("<h2>Walking fit</h2>")
         body.append(
+            f"<p>walk7's motive forces fitted stride by stride to the measured vertical force "
+            f"of {html.escape(name)} (our fit; see docs/motive_forces.md).</p>"
+        )
+        body.append(
             _figure(
-                plot_force_profiles_gait(analysis.stride_fits[0], record=Path(path).name),
-                f"walk7: motive forces of the first stride of {Path(path).name}",
+                plot_walk_fit(analysis.stride_fits[0], record=name),
+                f"walk7: measured and simulated T1, first stride of {name}",
             )
         )
         body.append(
-            _figure(plot_strides(analysis), f"walk7: motive-force fit to {Path(path).name}")
+            _figure(
+                plot_force_profiles_gait(analysis.stride_fits[0], record=name),
+                f"walk7: motive forces of the first stride of {name}",
+            )
+        )
+        body.append(
+            _figure(plot_strides(analysis, record=name), f"walk7: per-stride fit to {name}")
         )
         import json
 
-        body.append(_pre(json.dumps(analysis.summary(), indent=1, default=float)))
+        to_dict = getattr(analysis, "to_dict", None)  # summary() may be text (issue 10)
+        data = to_dict() if callable(to_dict) else analysis.summary()
+        keys = [
+            ("n_strides", "strides fitted"),
+            ("r2", "R^2 (median over strides)"),
+            ("rms_error_n", "RMS error (N, median)"),
+            ("period_s", "stride period (s, median)"),
+            ("next_stride_r2", "next-stride prediction R^2 (median)"),
+            ("max_motive_force_over_body_weight", "largest motive force (body weights)"),
+            ("body_mass_kg", "body mass of the model (kg)"),
+        ]
+        body.append(
+            _table(
+                ["quantity", "value"],
+                [[label, data[k]] for k, label in keys if data.get(k) is not None],
+                f"walk7 motive-force fit to {name} (ours; biodyn motive-forces --json)",
+            )
+        )
+        body.append(_pre(json.dumps(data, indent=1, default=float)))
 
     prov = _table(["item", "value"], provenance, "Provenance of every number on this page")
     return (

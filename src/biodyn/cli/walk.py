@@ -550,7 +550,8 @@ def _motive_forces(args: argparse.Namespace) -> int:
     summary["grf"] = str(rec.source)
     for note in analysis.warnings:
         print(f"biodyn: warning: {note}", file=sys.stderr)
-    writes = [lambda: write_motive_plots(analysis, Path(args.plot))] if args.plot else []
+    name = Path(str(rec.source)).name
+    writes = [lambda: write_motive_plots(analysis, Path(args.plot), name)] if args.plot else []
 
     def show() -> None:
         if args.json:
@@ -611,26 +612,34 @@ def _jsonable(x: Any) -> Any:
     raise TypeError(f"not JSON serializable: {type(x).__name__}")
 
 
-def write_motive_plots(analysis: Any, out: Path) -> list[Path]:
-    """Figures 7-10 analogues and the per-stride summary, written to ``out``."""
+def write_motive_plots(analysis: Any, out: Path, record: str = "") -> list[Path]:
+    """Figures 7-10 analogues and the per-stride summary, written to ``out`` (titled with
+    ``record``, the force file's name)."""
     from ..plots import save_figure
     from ..plots.walk import plot_fit, plot_force_profiles, plot_strides
 
     first = analysis.stride_fits[0]
+    rec = record
     paths = [
-        save_figure(plot_fit(first), out / "motive_fit_stride.png"),
-        save_figure(plot_force_profiles(first), out / "motive_forces_stride.png"),
-        save_figure(plot_strides(analysis), out / "motive_strides.png"),
+        save_figure(plot_fit(first, record=rec), out / "motive_fit_stride.png"),
+        save_figure(plot_force_profiles(first, record=rec), out / "motive_forces_stride.png"),
+        save_figure(plot_strides(analysis, record=rec), out / "motive_strides.png"),
     ]
     if analysis.phase_locked is not None:
         pl = analysis.phase_locked
+        src = f"{rec}: " if rec else ""
         paths.append(
             save_figure(
-                plot_fit(pl, title=f"whole record, phase-locked: R^2 = {pl.r2:.4f}"),
+                plot_fit(pl, title=f"{src}whole record, phase-locked: R^2 = {pl.r2:.4f}"),
                 out / "motive_fit_phase_locked.png",
             )
         )
-        paths.append(save_figure(plot_force_profiles(pl), out / "motive_forces_phase_locked.png"))
+        paths.append(
+            save_figure(
+                plot_force_profiles(pl, record=f"{rec} (phase-locked)" if rec else ""),
+                out / "motive_forces_phase_locked.png",
+            )
+        )
     return paths
 
 

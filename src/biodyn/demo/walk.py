@@ -50,8 +50,12 @@ def walk_demo(out: Path, *, n_strides: int = 6) -> list[str]:
     switched = simulate(system, sched, t, contact="switched", peaks=True)
     sim = simulate(system, sched, t, contact="unilateral", peaks=True)
     w = system.total_weight
-    save_figure(plot_ground_forces_split(sim, weight=w), out / "walk7_simulation.png")
-    save_figure(plot_ground_forces_split(switched, weight=w), out / "walk7_simulation_switched.png")
+    lab = "paper Table 1 set, gravity only"
+    save_figure(plot_ground_forces_split(sim, weight=w, label=lab), out / "walk7_simulation.png")
+    save_figure(
+        plot_ground_forces_split(switched, weight=w, label=lab),
+        out / "walk7_simulation_switched.png",
+    )
     peak_u = np.max(np.asarray(sim.peak_ground_forces))
     peak_s = np.max(np.asarray(switched.peak_ground_forces))
     lines.append(
@@ -63,7 +67,7 @@ def walk_demo(out: Path, *, n_strides: int = 6) -> list[str]:
     )
     rec = read_grf(walking_grf_path())
     fourier = analyze_record(rec, form="fourier", max_strides=n_strides)
-    write_motive_plots(fourier, out)
+    write_motive_plots(fourier, out, walking_grf_path().name)
     s = fourier.summary()
     pl = s["whole_record"]["phase_locked"]
     lines.append(

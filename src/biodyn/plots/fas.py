@@ -13,7 +13,7 @@ from ..frequency import FrequencyResponse
 from ..model import Base, Model, PointMass, Segment, Slider, StandardLinearSolid
 from ..uncertainty import phase_samples
 
-__all__ = ["plot_frequency_response", "plot_model"]
+__all__ = ["plot_frequency_response", "plot_model", "plot_power_stacked"]
 
 _TITLES = {
     "rearfoot": "T1 rearfoot",
@@ -122,11 +122,84 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, forward)")
     ax.set_ylabel("y (m)")
+    set_name = getattr(params, "set_name", "") or (model.default_set if params is None else "")
     ax.set_title(
-        f"{model.name} in its static posture: elements blue (dashed: standard linear solid), "
-        "outputs red; upper-body masses not to scale",
+        f"{model.name}{' ' + set_name if set_name else ''} in its static posture: elements "
+        "blue (dashed: standard linear solid), outputs red; upper-body masses not to scale",
         fontsize=8,
     )
+    return fig
+
+
+def plot_power_stacked(power: Any, *, ax: Any = None, small_percent: float = 5.0) -> Any:
+    """Stacked shares of the absorbed power per element, the small elements on their own panel.
+
+    Top panel: every element's share of the absorbed power (stacked areas, 0-100 %). Elements
+    whose share averaged over the band is under ``small_percent`` are thin slivers there, so
+    they are stacked again on a second panel, smallest at the bottom, on a logarithmic axis,
+    in the same colours (no second panel when there are none). ``power`` is one parameter set's
+    :class:`~biodyn.power.AbsorbedPower`. ``ax``: a pair of Axes, or one Axes (the second
+    panel is then an inset below it). Returns the Figure.
+    """
+    import matplotlib.pyplot as plt
+
+    from ..errors import BiodynError
+
+    if power.power.ndim != 2:
+        raise BiodynError("plot needs a single parameter set; index the batch first: p[0]")
+    f = power.frequency_hz
+    share = 100.0 * power.share()
+    band = share.mean(axis=0)
+    small = band < small_percent
+    colours = [f"C{i % 10}" for i in range(len(power.elements))]
+    labels = [e if not small[i] else f"{e} (<{small_percent:g} %)" for i, e in
+              enumerate(power.elements)]  # fmt: skip
+    if ax is None:
+        if small.any():
+            fig, (top, bottom) = plt.subplots(
+                2, 1, figsize=(7, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 2]}
+            )
+        else:
+            fig, top = plt.subplots(figsize=(7, 4))
+            bottom = None
+    elif isinstance(ax, list | tuple | np.ndarray):
+        top, bottom = np.ravel(ax)[:2]
+        fig = top.figure
+    else:
+        top, fig = ax, ax.figure
+        bottom = ax.inset_axes((0.0, -0.95, 1.0, 0.6)) if small.any() else None
+    top.stackplot(f, share.T, labels=labels, colors=colours, alpha=0.85)
+    top.set_ylim(0, 100)
+    top.set_ylabel("share of absorbed power (%)")
+    title = f"{power.model_name} {power.label}".strip() or "model"
+    top.set_title(f"{title}: power absorbed per element (stacked shares)", fontsize=9)
+    top.legend(fontsize=7, ncol=4, loc="upper right")
+    if bottom is not None and small.any():
+        # the small elements stacked again, smallest (band average) at the bottom, on a
+        # logarithmic axis: each band then spans a visible ratio even where it is 0.01 %
+        idx = np.nonzero(small)[0]
+        idx = idx[np.argsort(band[idx])]
+        part = share[:, idx]
+        bottom.stackplot(
+            f, part.T, labels=[labels[i] for i in idx],
+            colors=[colours[i] for i in idx], alpha=0.85,
+        )  # fmt: skip
+        bottom.set_yscale("log")
+        cum = part.sum(axis=1)
+        positive = part[part > 0]
+        floor = max(float(np.percentile(positive, 5)) if positive.size else 1e-3, 1e-4)
+        bottom.set_ylim(floor, max(float(cum.max()) * 2.0, floor * 10))
+        bottom.set_ylabel("share (%), log axis")
+        bottom.set_title(
+            f"{title}: the elements under {small_percent:g} % of the band, stacked on a log axis",
+            fontsize=8,
+        )
+        bottom.legend(fontsize=7, ncol=4, loc="upper right")
+        bottom.set_xlabel("frequency (Hz)")
+    else:
+        top.set_xlabel("frequency (Hz)")
+    if ax is None:
+        fig.tight_layout()
     return fig
 
 

@@ -7,6 +7,7 @@ those the results hold, or the model response evaluated through the public API.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -77,8 +78,11 @@ def plot_fit(
         label=f"fit, weights {result.weights.name}",
         **kwargs,
     )
+    data = ""
+    if curves is not None and curves.source:
+        data = f" to {Path(curves.source).name}" + (" (SYNTHETIC)" if curves.synthetic else "")
     fig.suptitle(
-        f"{result.model_name}: fit with weights {result.weights.label}; "
+        f"{result.model_name}: fit{data} with weights {result.weights.label}; "
         f"eq 3 = {result.objective:.4g}",
         fontsize=9,
         y=1.02,
@@ -110,8 +114,9 @@ def plot_monte_carlo(
     )
     spread = f"SD {100 * mc.sd:g} %" if np.isfinite(mc.sd) else "from the fit's covariance"
     n_env = mc.response().transmissibility.shape[0]
+    about = f" about {mc.label}" if mc.label else ""
     fig.suptitle(
-        f"{mc.model_name}: {mc.n} Monte Carlo draws, {spread}; envelope of {n_env} draws",
+        f"{mc.model_name}: {mc.n} Monte Carlo draws{about}, {spread}; envelope of {n_env} draws",
         fontsize=9,
         y=1.02,
     )

@@ -1,12 +1,16 @@
 """Figures of the walking model, after the paper's Figures 7-10.
 
-- :func:`plot_ground_forces` -- T1 and T2 of a simulation, with the support phases shaded;
+- :func:`plot_ground_forces` -- T1 and T2 of a simulation, each on its own panel apart from
+  their sum (:func:`plot_ground_forces_split`), support phases shaded;
 - :func:`plot_fit` -- measured against simulated right-foot force (Figure 7);
-- :func:`plot_force_profiles` -- the motive forces over one period: F3 (Figure 8), F4 and F5
-  (Figure 9), F6 and F7 (Figure 10);
+- :func:`plot_force_profiles` -- the motive forces over one gait cycle: F3 (Figure 8), F4 and
+  F5 (Figure 9), F6 and F7 (Figure 10), in body weights against percent of the gait cycle with
+  the stance phases shaded (:func:`plot_force_profiles_gait`; ``gait_cycle=False`` gives the
+  newtons-against-seconds form of the paper);
 - :func:`plot_strides` -- per-stride R^2, RMS error and next-stride R^2 of a record analysis.
 
-Plotting only reads results; every function returns the matplotlib Figure.
+Every figure is titled with what it shows (the record or the set, when given). Plotting only
+reads results; every function returns the matplotlib Figure.
 """
 
 from __future__ import annotations
@@ -55,8 +59,27 @@ def _shade_supports(ax: Any, t: np.ndarray, support: np.ndarray) -> None:
         seen.add(s)
 
 
-def plot_ground_forces(resp: Any, *, ax: Any = None, batch: int = 0) -> Any:
-    """Ground reaction forces T1 (right) and T2 (left) of a :class:`~biodyn.time.TimeResponse`."""
+def _of(label: str) -> str:
+    return f", {label}" if label else ""
+
+
+def plot_ground_forces(
+    resp: Any,
+    *,
+    ax: Any = None,
+    batch: int = 0,
+    label: str = "",
+    weight: float | None = None,
+) -> Any:
+    """Ground reaction forces T1 (right) and T2 (left) of a :class:`~biodyn.time.TimeResponse`.
+
+    Without ``ax``: T1 and T2 each on its own panel and their sum on a third
+    (:func:`plot_ground_forces_split`), so that the two feet are seen apart from the total.
+    With ``ax``: T1, T2 and the sum (dashed) on that one axis. ``label`` (the parameter set or
+    the trial) goes into the title.
+    """
+    if ax is None:
+        return plot_ground_forces_split(resp, batch=batch, weight=weight, label=label)
     fig, ax = _axes(ax)
     _shade_supports(ax, resp.t, resp.support)
     for j, name in enumerate(resp.outputs):
@@ -65,12 +88,14 @@ def plot_ground_forces(resp: Any, *, ax: Any = None, batch: int = 0) -> Any:
     ax.plot(resp.t, total, "k--", lw=0.8, label="sum")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("ground reaction force (N)")
-    ax.set_title(f"walk7 simulation ({resp.method} integrator)")
+    ax.set_title(f"walk7 simulation{_of(label)} ({resp.method} integrator)")
     ax.legend(loc="upper right", fontsize=8)
     return fig
 
 
-def plot_ground_forces_split(resp: Any, *, batch: int = 0, weight: float | None = None) -> Any:
+def plot_ground_forces_split(
+    resp: Any, *, batch: int = 0, weight: float | None = None, label: str = ""
+) -> Any:
     """T1 and T2 each on its own panel, apart from their sum (a third panel, with the weight).
 
     Support phases are shaded; the true maxima (``resp.peak_ground_forces``, if computed)
@@ -106,17 +131,18 @@ def plot_ground_forces_split(resp: Any, *, batch: int = 0, weight: float | None 
     ax.set_xlabel("time (s)")
     ax.legend(loc="upper right", fontsize=7)
     axes[0].set_title(
-        f"walk7 simulation ({resp.method} integrator, {getattr(resp, 'contact', 'switched')} "
-        "contact)"
+        f"walk7 simulation{_of(label)} ({resp.method} integrator, "
+        f"{getattr(resp, 'contact', 'switched')} contact): T1, T2 and their sum"
     )
     fig.tight_layout()
     return fig
 
 
-def plot_fit(fit: Any, *, ax: Any = None, title: str | None = None) -> Any:
+def plot_fit(fit: Any, *, ax: Any = None, title: str | None = None, record: str = "") -> Any:
     """Measured and simulated right-foot force T1 over the fitted samples (paper Figure 7).
 
-    When the left foot's force was fitted too (two plates), T2 is drawn beside it.
+    When the left foot's force was fitted too (two plates), T2 is drawn beside it. ``record``
+    names the data in the title.
     """
     fig, ax = _axes(ax)
     outs = fit.data.outputs
@@ -139,19 +165,28 @@ def plot_fit(fit: Any, *, ax: Any = None, title: str | None = None) -> Any:
         )
     ax.set_xlabel("time since right heel strike (s)")
     ax.set_ylabel("vertical force (N)")
+    src = f"{record}: " if record else ""
     ax.set_title(
         title
         or (
-            f"{fit.form.form} form, N = {fit.form.n_harmonics}: R^2 = {fit.r2:.4f}, "
+            f"{src}{fit.form.form} form, N = {fit.form.n_harmonics}: R^2 = {fit.r2:.4f}, "
             f"RMS {fit.rms_error_n:.1f} N, T = {fit.period_s:.3f} s"
-        )
+        ),
+        fontsize=9,
     )
     ax.legend(loc="upper right", fontsize=8)
     return fig
 
 
-def plot_force_profiles(fit: Any) -> Any:
-    """Motive forces over one period: F3; F4 and F5; F6 and F7 (paper Figures 8-10)."""
+def plot_force_profiles(fit: Any, *, record: str = "", gait_cycle: bool = True) -> Any:
+    """Motive forces over one period: F3; F4 and F5; F6 and F7 (paper Figures 8-10).
+
+    Default: in body weights against percent of the gait cycle, stance phases shaded
+    (:func:`plot_force_profiles_gait`). ``gait_cycle=False``: in newtons against the time since
+    the right heel strike, as the paper draws them. ``record`` names the data in the title.
+    """
+    if gait_cycle:
+        return plot_force_profiles_gait(fit, record=record)
     import matplotlib.pyplot as plt
 
     tau, f = fit.force_profiles(481)
@@ -166,12 +201,14 @@ def plot_force_profiles(fit: Any) -> Any:
         ax.set_title(f"{title} (our fit; body weight {weight:.0f} N)", fontsize=9)
         ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time since right heel strike (s)")
+    src = f" to {record}" if record else ""
+    fig.suptitle(f"walk7 motive forces, our fit{src} (stride {fit.period_s:.3f} s)", fontsize=10)
     fig.tight_layout()
     return fig
 
 
-def plot_strides(analysis: Any) -> Any:
-    """Per-stride R^2, RMS error and next-stride R^2 of a record analysis."""
+def plot_strides(analysis: Any, *, record: str = "") -> Any:
+    """Per-stride R^2, RMS error and next-stride R^2 of a record analysis (``record`` titled)."""
     import matplotlib.pyplot as plt
 
     k = analysis.strides
@@ -192,7 +229,8 @@ def plot_strides(analysis: Any) -> Any:
     a2.plot(k, rms, "o-", ms=3, color="C2")
     a2.set_ylabel("RMS error (N)")
     a2.set_xlabel("stride index")
-    fig.suptitle("motive-force fits per stride (ours, shipped record)", fontsize=10)
+    src = f" to {record}" if record else ""
+    fig.suptitle(f"walk7 motive-force fits per stride{src} (ours)", fontsize=10)
     fig.tight_layout()
     return fig
 
