@@ -328,3 +328,20 @@ def test_walking_section_errors_are_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "1-based" in err and err.count("\n") == 1
     assert not (tmp_path / "x.html").exists()
+
+
+def test_model_file_is_relative_to_the_configuration(tmp_path, monkeypatch):
+    # a model file named in the configuration is found beside it, whatever the working folder
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "my_fas7.toml").write_bytes(builtin_path("fas7").read_bytes())
+    cfg = study / "study.toml"
+    cfg.write_text('[report]\nmodel = "my_fas7.toml"\nparams = ["beta"]\nsections = ["modes"]\n')
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    out = tmp_path / "r.html"
+    assert main(["report", str(cfg), "--out", str(out)]) == 0
+    prov = _provenance(out.read_text(encoding="utf-8"))
+    assert prov["model"].endswith(str(study / "my_fas7.toml"))
+    assert prov["model file sha256"] == _sha(study / "my_fas7.toml")
