@@ -289,16 +289,22 @@ def test_cli_rejects_a_model_without_plate_outputs(capsys):
 
 
 def test_numbers_in_docs_are_what_the_commands_print(capsys):
-    # docs/exposure.md quotes `biodyn exposure fas7 --weighting Wk --duration-h 4 [--layer ...]`
+    # docs/exposure.md quotes `biodyn exposure fas7 [--accel FILE] [--params beta] ... [--layer
+    # 5e4 200 0.5]` with their tables: every quoted command is run and its rows compared
+    import re
     from pathlib import Path
 
+    from biodyn.data import data_path
+
     doc = (Path(__file__).resolve().parents[1] / "docs" / "exposure.md").read_text(encoding="utf-8")
-    for cmd in (
-        "biodyn exposure fas7 --weighting Wk --duration-h 4",
-        "biodyn exposure fas7 --weighting Wk --duration-h 4 --layer 5e4 200 0.5",
-    ):
-        block = doc.split(f"$ {cmd}\n", 1)[1].split("\n\n", 1)[0]
-        code, out, _ = run(capsys, *cmd.split()[1:])
+    cmds = re.findall(r"^\$ (biodyn exposure fas7[^\n(]*?)\s*$", doc, flags=re.M)
+    assert len(cmds) >= 6 and any("--accel" in c and "--layer 5e4 200 0.5" in c for c in cmds)
+    example = str(data_path("plate_acceleration_synthetic.csv"))
+    for cmd in cmds:
+        block = doc.split(f"$ {cmd}\n", 1)[1].split("\n\n", 1)[0].split("```", 1)[0]
+        argv = [example if a.endswith("plate_acceleration_synthetic.csv") else a for a in
+                cmd.split()[1:]]  # fmt: skip
+        code, out, _ = run(capsys, *argv)
         assert code == 0
         printed = out.strip().splitlines()[3:]  # the location rows
         quoted = block.strip().splitlines()[3:]

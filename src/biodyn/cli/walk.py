@@ -614,12 +614,12 @@ def _jsonable(x: Any) -> Any:
 
 def write_motive_plots(analysis: Any, out: Path, record: str = "") -> list[Path]:
     """Figures 7-10 analogues and the per-stride summary, written to ``out`` (titled with
-    ``record``, the force file's name)."""
+    ``record``, the force file's name; default: the analysis's ``grf`` if it has one)."""
     from ..plots import save_figure
     from ..plots.walk import plot_fit, plot_force_profiles, plot_strides
 
     first = analysis.stride_fits[0]
-    rec = record
+    rec = record or Path(str(getattr(analysis, "grf", "") or "")).name
     paths = [
         save_figure(plot_fit(first, record=rec), out / "motive_fit_stride.png"),
         save_figure(plot_force_profiles(first, record=rec), out / "motive_forces_stride.png"),

@@ -67,7 +67,7 @@ def walk_demo(out: Path, *, n_strides: int = 6) -> list[str]:
     )
     rec = read_grf(walking_grf_path())
     fourier = analyze_record(rec, form="fourier", max_strides=n_strides)
-    write_motive_plots(fourier, out, walking_grf_path().name)
+    write_motive_plots(fourier, out)
     s = fourier.summary()
     pl = s["whole_record"]["phase_locked"]
     lines.append(
