@@ -128,4 +128,13 @@ print(
     f"{s['n_strides']} strides: median R^2 {s['r2']:.3f}, period {s['period_s']:.3f} s, "
     f"largest motive force {s['max_motive_force_over_body_weight']:.2f} body weights"
 )
+
+# %% [markdown]
+# The motive forces of the first stride, in body weights over the gait cycle (0 % = right
+# heel strike) with the support phases shaded, titled with the record they were fitted to.
+
+# %%
+from biodyn.plots.walk import plot_force_profiles  # noqa: E402
+
+profiles = plot_force_profiles(walk.stride_fits[0], record=walking_grf_path().name)
 plt.close("all")

@@ -62,5 +62,12 @@ def test_fit_and_monte_carlo_results_from_the_tutorial(tutorial):
     assert len(mc.to_pandas()) == mc.n * mc.frequency_hz.size * (len(mc.locations) + 1)
     walk = ns["walk"]
     fit0 = walk.stride_fits[0]
+    # the walking figure of the tutorial: body weights over percent of the gait cycle
+    prof = ns["profiles"]
+    assert prof.axes[0].get_ylabel() == "force (body weights)"
+    assert (
+        "%" in prof.axes[-1].get_xlabel()
+        and "walking_vertical_grf.csv" in prof._suptitle.get_text()
+    )
     assert isinstance(fit0.summary(), str) and f"R^2 {fit0.r2:.4f}" in fit0.summary()
     assert fit0.to_dict()["r2"] == fit0.r2 and "R^2" in repr(fit0)
