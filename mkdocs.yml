@@ -24,6 +24,7 @@ nav:
       - Exposure and weightings: api/exposure.md
       - Identification and Monte Carlo: api/identification.md
       - Results, reports, python-control: api/results.md
+      - Figures: api/figures.md
 plugins:
   - search
   - mkdocstrings:

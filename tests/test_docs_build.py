@@ -26,6 +26,8 @@ def test_mkdocs_build_strict(tmp_path):
     assert "A copy with some values changed by name" in page
     exposure = (tmp_path / "site" / "api" / "exposure" / "index.html").read_text(encoding="utf-8")
     assert "frequency_weighting" in exposure and "vibration dose value" in exposure.lower()
+    figures = (tmp_path / "site" / "api" / "figures" / "index.html").read_text(encoding="utf-8")
+    assert "plot_power_stacked" in figures and "percent of the gait cycle" in figures
 
 
 def _has_module(name: str) -> bool:

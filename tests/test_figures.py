@@ -55,6 +55,12 @@ def test_every_fas7_figure_is_titled_with_its_set():
     beta = M.parameters("beta")
     assert "fas7 beta in its static posture" in plot_model(M, beta).axes[0].get_title()
     assert "fas7 beta" in biodyn.modes(M, beta).plot().axes[0].get_title()
+    from biodyn.plots.fas import plot_frequency_response
+
+    f = np.arange(2.0, 60.0, 4.0)
+    two = [biodyn.frequency_response(M, f, s) for s in ("alpha", "beta")]
+    fig = plot_frequency_response(two, labels=["alpha", "beta"])
+    assert fig._suptitle.get_text() == "fas7 alpha, beta"
     plt.close("all")
 
 

@@ -254,9 +254,12 @@ def plot_frequency_response(
     am_frequency_range : (float, float), optional
         Frequency range of the apparent-mass panels (default: the whole response).
     ax, axes : array of matplotlib Axes, shape (2, n_locations + 1), optional
-        Draw into these (``ax`` is an alias); default: a new figure.
+        Draw into these (``ax`` is an alias); default: a new figure, titled with the model
+        and the labels.
 
-    Returns the matplotlib Figure.
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 
@@ -357,5 +360,7 @@ def plot_frequency_response(
     grid[1, 0].set_ylabel(f"phase ({phase_unit}{', unwrapped' if unwrap else ', principal value'})")
     grid[0, -1].legend(fontsize=7, loc="best")
     if axes is None and ax is None:
+        # titled with the model and the set(s); callers with more to say replace it
+        fig.suptitle(f"{first.model_name} {', '.join(labels)}".strip(), fontsize=10)
         fig.tight_layout()
     return fig
