@@ -77,6 +77,35 @@ def test_config_file_with_parameter_file(tmp_path):
     assert "<h2>Exposure</h2>" not in page
 
 
+@pytest.mark.parametrize(
+    ("toml", "message"),
+    [
+        ('[walking]\nmax_strides = "x"', "[walking] max_strides must be an integer; got 'x'"),
+        ("[montecarlo]\nn = true", "[montecarlo] n must be an integer; got True"),
+        ('[frequency]\nfmin = "a"', "[frequency] fmin must be a number"),
+        ("[walking]\nwhole_record = 1", "[walking] whole_record must be true or false"),
+        ("[layer]\nstiffness = 5e4", "[layer] needs stiffness (N/m), damping (N s/m) and mass"),
+        ("[walking]\nwindow = [1]", "[walking] window must be [t0, t1] in seconds"),
+    ],
+)
+def test_config_of_the_wrong_type_is_one_line(tmp_path, capsys, toml, message):
+    # checked before any work: one line naming the table and key, nothing written
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text('[report]\nsections = ["walking"]\n' + toml + "\n")
+    code = main(["report", str(cfg), "--out", str(tmp_path / "x.html")])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1, err
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_a_single_section_may_be_a_string(tmp_path):
+    cfg = tmp_path / "one.toml"
+    cfg.write_text('[report]\nparams = "beta"\nsections = "modes"\n')
+    out = tmp_path / "r.html"
+    assert main(["report", str(cfg), "--out", str(out)]) == 0
+    assert list(_sections(out.read_text(encoding="utf-8"))) == ["Modes"]
+
+
 def test_bad_config_is_one_line(tmp_path, capsys):
     cfg = tmp_path / "bad.toml"
     cfg.write_text("[report]\nsections = ['everything']\n")

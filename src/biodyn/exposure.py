@@ -229,7 +229,7 @@ def _read_c3d(p: Path, channel: str | None) -> AccelerationRecord:
             )
     elif channel in labels:
         idx = labels.index(channel)
-    elif channel.strip().lstrip("+-").isdigit():
+    elif str(channel).strip().lstrip("+-").isdigit():
         # a channel number counts from 1, as C3D's FORCE_PLATFORM:CHANNEL, --plate and the CSV
         # column options do
         num = int(channel)

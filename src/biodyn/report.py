@@ -106,23 +106,63 @@ class ReportConfig:
     base_dir: str = "."
 
 
-_KEYS = {
-    "report": {"title", "model", "params", "seed", "sections"},
-    "frequency": {"fmin", "fmax", "df"},
-    "layer": {"stiffness", "damping", "mass"},
-    "exposure": {"record", "weighting", "duration_h", "channel"},
-    "montecarlo": {"n", "sd"},
-    "fit": {"data", "weights", "maxiter", "popsize", "ls_max_nfev"},
+_NUM = (int, float)
+#: every key of the configuration file and the TOML types it accepts
+_TYPES: dict[str, dict[str, tuple[type, ...]]] = {
+    "report": {
+        "title": (str,),
+        "model": (str,),
+        "params": (str, list),
+        "seed": (int,),
+        "sections": (str, list),
+    },
+    "frequency": {"fmin": _NUM, "fmax": _NUM, "df": _NUM},
+    "layer": {"stiffness": _NUM, "damping": _NUM, "mass": _NUM},
+    "exposure": {"record": (str,), "weighting": (str,), "duration_h": _NUM, "channel": (str, int)},
+    "montecarlo": {"n": (int,), "sd": _NUM},
+    "fit": {
+        "data": (str,),
+        "weights": (str,),
+        "maxiter": (int,),
+        "popsize": (int,),
+        "ls_max_nfev": (int,),
+    },
     "walking": {
-        "record",
-        "max_strides",
-        "form",
-        "window",
-        "whole_record",
-        "time_column",
-        "force_column",
+        "record": (str,),
+        "max_strides": (int,),
+        "form": (str,),
+        "window": (list,),
+        "whole_record": (bool,),
+        "time_column": (int,),
+        "force_column": (int,),
     },
 }
+_KEYS = {table: set(keys) for table, keys in _TYPES.items()}
+_TYPE_NAMES = {str: "a string", int: "an integer", float: "a number", list: "a list",
+               bool: "true or false"}  # fmt: skip
+
+
+def _check_types(p: Path, table: str, value: Mapping[str, Any]) -> None:
+    """One-line error for a key of the wrong TOML type (before any work is done)."""
+    for key, v in value.items():
+        want = _TYPES[table][key]
+        ok = isinstance(v, want) and not (isinstance(v, bool) and bool not in want)
+        if not ok:
+            shown = (float,) if float in want else want  # an int is a number too
+            names = " or ".join(_TYPE_NAMES[t] for t in shown)
+            raise BiodynError(f"{p}: [{table}] {key} must be {names}; got {v!r}")
+    window = value.get("window") if table == "walking" else None
+    if window is not None and not (
+        len(window) == 2 and all(isinstance(x, _NUM) and not isinstance(x, bool) for x in window)
+    ):
+        raise BiodynError(f"{p}: [walking] window must be [t0, t1] in seconds; got {window!r}")
+    if table == "layer":
+        missing = [k for k in ("stiffness", "damping", "mass") if k not in value]
+        if missing:
+            raise BiodynError(
+                f"{p}: [layer] needs stiffness (N/m), damping (N s/m) and mass (kg); "
+                f"missing {', '.join(missing)}"
+            )
 
 
 def load_config(path: str | Path) -> ReportConfig:
@@ -145,10 +185,13 @@ def load_config(path: str | Path) -> ReportConfig:
                 f"{p}: [{table}] has unknown key {unknown[0]!r}; allowed: "
                 f"{', '.join(sorted(_KEYS[table]))}"
             )
+        _check_types(p, table, value)
     rep = data.get("report", {})
     params = rep.get("params", [])
     params = [params] if isinstance(params, str) else list(params)
-    sections = tuple(rep.get("sections", STANDARD))
+    sections_in = rep.get("sections", STANDARD)
+    # a single section may be given as a string (not split into letters)
+    sections = (sections_in,) if isinstance(sections_in, str) else tuple(sections_in)
     bad = [s for s in sections if s not in SECTIONS]
     if bad:
         raise BiodynError(f"{p}: unknown section {bad[0]!r}; known: {', '.join(SECTIONS)}")
@@ -431,7 +474,8 @@ def build_report(cfg: ReportConfig, *, command_line: str = "") -> str:
         ex = cfg.exposure
         if "record" in ex:
             path = _resolve(cfg, str(ex["record"]))
-            record = read_acceleration(path, channel=ex.get("channel"))
+            chan = ex.get("channel")  # a label, or a channel number counted from 1
+            record = read_acceleration(path, channel=None if chan is None else str(chan))
             provenance.append(("exposure record", f"{path} sha256 {record.sha256}"))
         else:
             record = example_record()
