@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import operator
+import socket
 import time
 
 import pytest
@@ -24,6 +25,25 @@ def test_default_is_in_process_and_map_keeps_order():
 def test_local_cluster_keeps_order():
     with get_executor(workers=2, processes=False) as ex:
         assert map_chunks(operator.sub, list(range(6)), 1, executor=ex) == [-1, 0, 1, 2, 3, 4]
+
+
+def test_local_cluster_starts_while_the_default_dashboard_port_is_taken():
+    # Another program (or another session's cluster) on Dask's default dashboard port 8787 made
+    # LocalCluster(dashboard_address=None) warn "Port 8787 is already in use", which the suite's
+    # warnings-as-errors turns into a failed start. Hold the port ourselves; if it is already
+    # taken, it is taken either way.
+    holder = socket.socket()
+    holder.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        holder.bind(("", 8787))
+        holder.listen()
+    except OSError:
+        pass
+    try:
+        with get_executor(workers=1, processes=False) as ex:
+            assert map_chunks(operator.sub, [1, 2], 1, executor=ex) == [0, 1]
+    finally:
+        holder.close()
 
 
 def test_bad_choices_are_one_line_errors():

@@ -108,7 +108,7 @@ def get_executor(
                 n_workers=int(workers or 1),
                 threads_per_worker=1,
                 processes=processes,
-                dashboard_address=None,
+                dashboard_address=":0",  # any free port: None still binds 8787 (distributed 2026.11)
                 silence_logs=logging.ERROR,
             )
             stack.callback(cluster.close)

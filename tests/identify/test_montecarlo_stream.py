@@ -197,7 +197,7 @@ def test_dask_executor_gives_the_same_numbers():
     ref = monte_carlo(m, "alpha", **kw)
     with (
         distributed.LocalCluster(
-            n_workers=1, threads_per_worker=1, dashboard_address=None, processes=True
+            n_workers=1, threads_per_worker=1, dashboard_address=":0", processes=True
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
