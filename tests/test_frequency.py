@@ -10,10 +10,16 @@ import biodyn
 from biodyn.model import KelvinVoigt, Model
 from biodyn.statespace import state_space
 from reference.assembly import frequency_response as ref_frequency_response
-from reference.assembly import low_frequency_terms, make_model, reference
+from reference.assembly import low_frequency_series, low_frequency_terms, make_model, reference
 from reference.assembly import state_space as ref_state_space
 
 F = np.arange(1.0, 200.5, 0.5)
+
+
+def _moved(model):
+    from reference.test_assembly import _moved as moved
+
+    return moved(model, "beta")
 
 
 @pytest.fixture
@@ -23,35 +29,51 @@ def model():
     return make_model("fas7")
 
 
-@pytest.mark.parametrize("pset", ["alpha", "beta"])
-def test_static_limits_follow_the_low_frequency_expansion(model, pset):
-    """As f -> 0 the whole model follows the plate, T -> 1 and am -> 1, and the deviation is the
-    first inertial correction ``w^2 t2`` of the static solution (``low_frequency_terms``, from
-    the independent reference assembly); damping enters at order w^3.
+@pytest.mark.parametrize("name", ["fas7", "fas7-sls"])
+@pytest.mark.parametrize("pset", ["alpha", "beta", "moved"])
+def test_static_limits_follow_the_low_frequency_expansion(name, pset):
+    """As f -> 0 the whole model follows the plate, T -> 1 and am -> 1; the deviation is the
+    reference's Taylor series in ``s = i w`` (``low_frequency_series``: term-by-term solves of
+    the reference's ``K + s C + s^2 M``, its own matrices). Through ``s^4`` it holds the inertial
+    (``s^2``, ``s^4``) and damping (``s^3``) corrections, so the package must get the damping
+    right at order w^3, not only the static compliance.
 
-    Measured (alpha / beta): |T - 1| = 1.1e-7 / 2.4e-8 at 1e-3 Hz, 1.1e-5 / 2.4e-6 at 1e-2 Hz;
-    |am - 1| = 1.7e-6 / 1.0e-7 at 1e-3 Hz. After subtracting ``w^2 t2`` the remainder is
-    <= 7.4e-13 (T, 1e-3 Hz), 2.1e-9 (T, 1e-2 Hz) and 5.7e-9 (am, 1e-3 Hz): relative to the
-    w^2 term 2.6e-5, 2.6e-4 and 3.3e-3 (the w^3 damping term, ~ w c / k). Bounds: 10x those.
+    Tolerance: truncation ``10 |next term|`` (the series converges geometrically: the measured
+    remainder after ``s^4`` equals the ``s^5`` term to 5 %) plus the rounding floor of the
+    package's solve, measured where the truncation is far below it (remainder after ``s^5`` at
+    1e-3 Hz): <= 1.2e-14 (T) and 1.8e-13 (am, through the momentum sum); floors 1e-13, 2e-12.
+    ``moved``: beta with other upper-body masses and r_d (the series follows the vector).
     """
+    model = make_model(name)
+    p = _moved(model) if pset == "moved" else pset
     f = np.array([1e-3, 1e-2])
-    resp = biodyn.frequency_response(model, f, pset)
-    t0, t2, a2 = low_frequency_terms(reference(model, pset))
-    # the static solution is a rigid translation: every output moves with the plate
-    np.testing.assert_allclose(t0, 1.0, rtol=0, atol=1e-13)
-    w2 = (2 * np.pi * f) ** 2
-    dev = resp.transmissibility - 1.0
-    # the remainder is the w^3 damping term, relative size w tau with tau the largest c/k of
-    # the set's elements (0.13 s for our alpha's ankle element a): bounds 10 w tau (1e-4 floor)
-    v = dict(model.parameters(pset))
-    tau = max(v[f"c_{e.name}"] / v[f"k_{e.name}"] for e in model.elements)
-    rtol = np.maximum(10 * 2 * np.pi * f * tau, 1e-4)
-    np.testing.assert_allclose(dev[0], w2[0] * t2, rtol=rtol[0])
-    np.testing.assert_allclose(dev[1], w2[1] * t2, rtol=rtol[1])
-    assert resp.apparent_mass[0] - 1.0 == pytest.approx(w2[0] * a2, rel=max(3e-2, 10 * rtol[0]))
-    # and the plain limits, bounded by 10x the measured deviation
-    assert np.abs(dev[0]).max() < 1.2e-6
-    assert abs(resp.apparent_mass[0] - 1.0) < 2e-5
+    resp = biodyn.frequency_response(model, f, p)
+    ref = reference(model, p)
+    t, a, f01 = low_frequency_series(ref, 5)
+    # the static solution is a rigid translation: every output moves with the plate (t0 = 1), the
+    # plate force has no s^0 or s^1 term and the static apparent mass is 1 (rounding: the force
+    # coefficients are sums of K (1e6) times O(1) motions, 1e-10 absolute)
+    np.testing.assert_allclose(t[0], 1.0, rtol=0, atol=1e-13)
+    assert np.abs(t[1]).max() < 1e-14 and np.abs(f01).max() < 1e-9
+    assert a[0] == pytest.approx(1.0, abs=1e-12)
+    # the s^2 term is the second-order expansion of low_frequency_terms (w^2 t2 = -s^2 t2), by
+    # another arithmetic (condensed static stiffness): 1e-12; the apparent mass has no s^1 term
+    # either (the momentum of the rigid translation gets no damping force)
+    _, t2, a2 = low_frequency_terms(ref)
+    np.testing.assert_allclose(-t[2], t2, rtol=1e-12)
+    assert a[1] == pytest.approx(0.0, abs=1e-12) and -a[2] == pytest.approx(a2, rel=1e-11)
+    for i, fi in enumerate(f):
+        s = 2j * np.pi * fi
+        powers = s ** np.arange(6)
+        series_t = powers[:5] @ t[:5]
+        series_a = powers[:5] @ a[:5]
+        bound_t = 10 * np.abs(t[5] * powers[5]) + 1e-13
+        bound_a = 10 * abs(a[5] * powers[5]) + 2e-12
+        assert np.all(np.abs(resp.transmissibility[i] - series_t) <= bound_t)
+        assert abs(resp.apparent_mass[i] - series_a) <= bound_a
+    # the check is not vacuous: at 1e-2 Hz the s^3 (damping) term is above the bound
+    s = 2j * np.pi * 1e-2
+    assert np.abs(t[3] * s**3).max() > 10 * (np.abs(t[5] * s**5).max() + 1e-13)
 
 
 @pytest.mark.parametrize("pset", ["alpha", "beta"])

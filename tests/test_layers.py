@@ -43,13 +43,13 @@ def test_stiff_light_layer_changes_nothing():
         dev[k] = got.transmissibility - ref.transmissibility
         assert got.static_mass_kg == pytest.approx(ref.static_mass_kg + 1e-4, rel=1e-12)
     # A stiff layer in series adds the compliance 1 / k_layer to the soles' (k ~ 1e5 N/m), so
-    # the response changes by ~ k_sole / k_layer: measured 2.9e-4 relative at 1e9 N/m (the
+    # the response changes by ~ k_sole / k_layer: measured 4.9e-4 relative at 1e9 N/m (the
     # layer resonance, sqrt(1e9 / 1e-4) / 2 pi = 500 kHz, is far away). Bound 3e-3 relative.
     np.testing.assert_allclose(
         ref.transmissibility + dev[1.0e9], ref.transmissibility, rtol=3e-3, atol=0
     )
     # ... and the change is first order in the compliance: ten times stiffer, ten times smaller.
-    # The second-order remainder is ~ k_sole / k_layer again: measured 2.4e-4 of the change;
+    # The second-order remainder is ~ k_sole / k_layer again: measured 4.2e-4 of the change;
     # bound 3e-3.
     scale = np.abs(dev[1.0e9]).max()
     assert np.abs(10 * dev[1.0e10] - dev[1.0e9]).max() <= 3e-3 * scale

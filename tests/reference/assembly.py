@@ -1,9 +1,14 @@
 """A second assembly of the equations of motion that shares no code with ``Model.matrices``.
 
 Used as the independent source of the reference tests (``tests/reference/test_*.py``). What it
-takes from a :class:`biodyn.model.Model` is only the *data* (the component objects: masses,
-lengths, static angles, which points an element joins, which parameters it uses); every
+takes from a :class:`biodyn.model.Model` is only the *data* (the component objects: fixed
+masses, lengths, static angles, which points an element joins, which parameters it uses); every
 kinematic and energetic quantity is derived here again, from the paper's Appendix B (eqs 20-33):
+
+* every parameter is a sympy symbol: stiffnesses, dampings, Maxwell-arm ratios and the point
+  masses named by a parameter (``mass = "m_b"`` in the model file), so the matrices of a
+  parameter vector take *all* their parameter values from that vector (the package keeps the
+  default set's mass in ``PointMass.mass``; the reference never reads it for such a mass);
 
 * positions of all points by exact (nonlinear) planar geometry in sympy: a segment's point at
   fraction ``s`` is ``root + s L (cos(phi0 + theta), sin(phi0 + theta))``, recursively from the
@@ -36,6 +41,7 @@ from biodyn.model.model import Model
 __all__ = [
     "Reference",
     "frequency_response",
+    "low_frequency_series",
     "low_frequency_terms",
     "make_model",
     "project_to_extended",
@@ -45,6 +51,12 @@ __all__ = [
 ]
 
 _ALIASES = {"proximal": 0.0, "distal": 1.0, "middle": 0.5}
+_DPS = 30  # digits of every number of the derivation: its own rounding is ~1e-30, not 1e-16
+
+
+def _num(x: float) -> sp.Float:
+    """A model-data number as a 30-digit sympy Float (the binary double, exactly)."""
+    return sp.Float(x, _DPS)
 
 
 @dataclass(frozen=True)
@@ -54,7 +66,8 @@ class Reference:
     ``n`` free coordinates, ``na`` arm strokes, ``nb`` bases. ``out`` (n_out, n + na + nb) gives
     the vertical displacement of each model output; ``force_row`` (nb... ) the stiffness and
     damping rows of the generalized force on the base coordinates (eq 33: the force the plate
-    exerts on the body is ``dU/du + dD/du_dot``).
+    exerts on the body is ``dU/du + dD/du_dot``). ``total_mass``: the sum of the body masses
+    of this parameter vector (parameter masses included).
     """
 
     M: np.ndarray
@@ -72,12 +85,12 @@ def _position(model: Model, ref: str, coord: dict, depth: int = 0) -> sp.Matrix:
     name, _, frac = ref.partition("@")
     body = next(b for b in model.bodies if b.name == name)
     if isinstance(body, PointMass | Slider | Base):
-        return sp.Matrix([body.position[0], body.position[1] + coord[body.coordinate]])
+        return sp.Matrix([_num(body.position[0]), _num(body.position[1]) + coord[body.coordinate]])
     assert isinstance(body, Segment) and depth < 50
     s = (_ALIASES[frac] if frac in _ALIASES else float(frac)) if frac else 0.0
     root = _position(model, body.proximal, coord, depth + 1)
-    phi = sp.pi * sp.Float(body.angle_deg) / 180 + coord[body.coordinate]
-    return root + sp.Float(s) * sp.Float(body.length) * sp.Matrix([sp.cos(phi), sp.sin(phi)])
+    phi = sp.pi.evalf(_DPS) * _num(body.angle_deg) / 180 + coord[body.coordinate]
+    return root + _num(s) * _num(body.length) * sp.Matrix([sp.cos(phi), sp.sin(phi)])
 
 
 _CACHE: dict[tuple, tuple] = {}
@@ -117,22 +130,31 @@ def _derive(model: Model, active: frozenset[str] | None):
     def rate(expr):  # d/dt of an expression of the coordinates
         return sum(sp.diff(expr, x) * vel[x] for x in allc)
 
+    symbols = {}
+
+    def param(name):  # one positive symbol per parameter name, shared by every use
+        return symbols.setdefault(name, sp.Symbol(name, positive=True))
+
     ke = 0
-    total_mass = 0.0
+    total_mass = 0
     for b in model.bodies:
         if isinstance(b, PointMass):
-            total_mass += b.mass
-            ke += sp.Rational(1, 2) * b.mass * vel[coord[b.coordinate]] ** 2
+            # a mass named by a parameter (``mass = "m_b"`` in the model file) is that parameter's
+            # symbol: its value comes from the parameter vector, never from ``b.mass`` (which
+            # holds the default set's value)
+            mass = param(b.mass_parameter) if b.mass_parameter else _num(b.mass)
+            total_mass += mass
+            ke += sp.Rational(1, 2) * mass * vel[coord[b.coordinate]] ** 2
         elif isinstance(b, Segment):
-            total_mass += b.mass
+            total_mass += _num(b.mass)
             p = _position(model, f"{b.name}@{b.com_fraction}", coord)
             v = sp.Matrix([rate(p[0]), rate(p[1])])
-            inertia = b.inertia if b.inertia is not None else b.mass * b.length**2 / 12.0
-            ke += sp.Rational(1, 2) * b.mass * (v.T * v)[0]
+            length = _num(b.length)
+            inertia = _num(b.inertia) if b.inertia is not None else _num(b.mass) * length**2 / 12
+            ke += sp.Rational(1, 2) * _num(b.mass) * (v.T * v)[0]
             ke += sp.Rational(1, 2) * inertia * vel[coord[b.coordinate]] ** 2
     pe = 0
     diss = 0
-    symbols = {}
     zi = 0
     for e in model.elements:
         if active is not None and e.name not in active:
@@ -144,11 +166,11 @@ def _derive(model: Model, active: frozenset[str] | None):
         else:
             gap = sp.sqrt((p1[0] - p0[0]) ** 2 + (p1[1] - p0[1]) ** 2)
         delta = gap - gap.subs(rest)
-        k = symbols.setdefault(e.stiffness, sp.Symbol(e.stiffness, positive=True))
-        c = symbols.setdefault(e.damping, sp.Symbol(e.damping, positive=True))
+        k = param(e.stiffness)
+        c = param(e.damping)
         pe += sp.Rational(1, 2) * k * delta**2
         if isinstance(e, StandardLinearSolid):
-            r = symbols.setdefault(e.ratio, sp.Symbol(e.ratio, positive=True))
+            r = param(e.ratio)
             pe += sp.Rational(1, 2) * r * k * (delta - z[zi]) ** 2
             diss += sp.Rational(1, 2) * c * vel[z[zi]] ** 2
             zi += 1
@@ -165,10 +187,10 @@ def _derive(model: Model, active: frozenset[str] | None):
     args = [symbols[n] for n in names]
     lam = {
         key: sp.lambdify(args, mat, "numpy")
-        for key, mat in (("M", m_sym), ("K", k_sym), ("C", c_sym))
+        for key, mat in (("M", m_sym), ("K", k_sym), ("C", c_sym), ("total", total_mass))
     }
     out = np.array([[float(v) for v in row] for row in out_rows]).reshape(len(out_rows), len(allc))
-    return names, lam, out, (len(q), len(z), len(u)), total_mass
+    return names, lam, out, (len(q), len(z), len(u))
 
 
 def reference(model: Model, params, active=None) -> Reference:
@@ -180,12 +202,10 @@ def reference(model: Model, params, active=None) -> Reference:
         values = model.parameter_set(params).values
     else:
         values = dict(zip(model.parameter_names, np.asarray(params, dtype=float), strict=True))
-    names, lam, out, (n, na, nb), total = _symbolic(
-        model, None if active is None else frozenset(active)
-    )
-    args = [values[x] for x in names]
+    names, lam, out, (n, na, nb) = _symbolic(model, None if active is None else frozenset(active))
+    args = [float(values[x]) for x in names]
     mats = {key: np.array(f(*args), dtype=float) for key, f in lam.items()}
-    return Reference(mats["M"], mats["C"], mats["K"], n, na, nb, out, total)
+    return Reference(mats["M"], mats["C"], mats["K"], n, na, nb, out, float(mats["total"]))
 
 
 def project_to_extended(mats, n_base: int = 1):
@@ -330,6 +350,41 @@ def low_frequency_terms(ref: Reference):
         ref.out[:, q] @ corr,
         float(s @ m @ corr) / ref.total_mass,
     )
+
+
+def low_frequency_series(ref: Reference, order: int):
+    """Taylor coefficients in ``s = i w`` of the reference's T and apparent mass (one base).
+
+    ``Z(s) = K + s C + s^2 M`` over the extended coordinates; the response per unit plate
+    displacement ``X(s) = sum_j s^j X_j`` of the free coordinates and arm strokes solves
+    ``Z_ff X = -Z_fu``, term by term: ``K_ff X_j = -(K_fu [j=0] + C_fu [j=1] + M_fu [j=2])
+    - C_ff X_{j-1} - M_ff X_{j-2}``. The plate force is ``Z_u [X; 1]`` (eq 33), whose ``s^0`` and
+    ``s^1`` terms vanish (static equilibrium, no damping in a rigid translation), so the
+    apparent mass ``F / (s^2 m)`` has coefficients ``f_{j+2} / m``. Returns ``t`` of shape
+    ``(order + 1, n_out)`` (``t[0] = 1`` for a model standing on the plate) and ``a`` of shape
+    ``(order + 1,)``.
+    """
+    assert ref.nb == 1
+    nf = ref.n + ref.na
+    f, u = slice(0, nf), slice(nf, None)
+    kff = ref.K[f, f]
+    mats = (ref.K, ref.C, ref.M)  # coefficients of s^0, s^1, s^2
+    xs = []  # X_j over [q, z, u] (u = 1 at order 0, 0 after)
+    for j in range(order + 3):
+        rhs = np.zeros(nf)
+        for d, mat in enumerate(mats):
+            if j - d >= 0:
+                rhs -= mat[f, f] @ xs[j - d][f] if j - d < len(xs) else 0.0
+                if j == d:
+                    rhs -= mat[f, u][:, 0]
+        x = np.zeros(nf + 1)
+        x[f] = np.linalg.solve(kff, rhs)
+        x[nf] = 1.0 if j == 0 else 0.0
+        xs.append(x)
+    t = np.array([ref.out @ x for x in xs[: order + 1]])
+    force = [sum(mats[d][nf] @ xs[j - d] for d in range(3) if j - d >= 0) for j in range(order + 3)]
+    a = np.array(force[2 : order + 3]) / ref.total_mass
+    return t, a, np.array(force[:2])
 
 
 def static_position(model: Model, ref: str) -> tuple[float, float]:

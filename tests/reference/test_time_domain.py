@@ -12,8 +12,12 @@ more period from ``x0`` is sampled at 128 points and Fourier analysed: the stead
 only the excited lines (4 ... 80 Hz, below the 256 Hz Nyquist frequency), so the DFT at those
 lines is exact up to the integration error.
 
-Tolerance: LSODA at rtol 1e-10 gives |T_sim - T| <= 4.5e-9 and |am_sim - am| <= 4.2e-10
-(measured over the three cases, |T| up to 2.7, |am| ~ 1); the bounds 5e-8 and 5e-9 are ~10x
+Cases: fas7 alpha and beta, fas7 on a mat, and two "moved" vectors whose fixed parameters are
+not the default set's (upper-body masses m_b 20 kg and m_c 4.5 kg, r_d and the mat's k and c
+x 3.7): fas7 with its aponeurosis as a standard linear solid (a Maxwell-arm state) and the mat.
+
+Tolerance: LSODA at rtol 1e-10 gives |T_sim - T| <= 6.7e-9 and |am_sim - am| <= 9.2e-10
+(measured over the five cases, |T| up to 3.2, |am| ~ 1); the bounds 5e-8 and 5e-9 are 5-10x
 those and well inside the 1e-6 the issue asks for.
 """
 
@@ -74,9 +78,28 @@ def _simulate(ref):
     return t_sim, am_sim
 
 
-@pytest.mark.parametrize("name, pset", [("fas7", "alpha"), ("fas7", "beta"), ("fas7+mat", "beta")])
+def _moved(model):
+    """beta with the fixed parameters moved (m_b 20 kg, m_c 4.5 kg, r_d and layer x 3.7), as in
+    test_assembly.py: the reference takes them from the vector."""
+    from .test_assembly import _moved as moved
+
+    return moved(model, "beta")
+
+
+@pytest.mark.parametrize(
+    "name, pset",
+    [
+        ("fas7", "alpha"),
+        ("fas7", "beta"),
+        ("fas7+mat", "beta"),
+        ("fas7-sls", "moved"),  # aponeurosis as a standard linear solid, other masses and r_d
+        ("fas7+mat", "moved"),
+    ],
+)
 def test_frequency_response_equals_steady_state_of_simulation(name, pset):
     model = make_model(name)
+    if pset == "moved":
+        pset = _moved(model)
     t_sim, am_sim = _simulate(reference(model, pset))
     got = biodyn.frequency_response(model, F_K, pset)
     np.testing.assert_allclose(got.transmissibility, t_sim, rtol=0, atol=TOL_T)
