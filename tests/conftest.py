@@ -61,3 +61,23 @@ def sdof_toml(tmp_path):
         return p
 
     return make
+
+
+@pytest.fixture
+def saved_figures(monkeypatch):
+    # The figures handed to biodyn.plots.save_figure, by file name (still written to disk), so
+    # that a test can check what a command drew (the data of its lines, titles, labels) and not
+    # only that a file appeared. Commands import save_figure from biodyn.plots when they plot.
+    from pathlib import Path
+
+    import biodyn.plots
+
+    figures = {}
+    real = biodyn.plots.save_figure
+
+    def keep(fig, path, **kw):
+        figures[Path(path).name] = fig
+        return real(fig, path, **kw)
+
+    monkeypatch.setattr(biodyn.plots, "save_figure", keep)
+    return figures
