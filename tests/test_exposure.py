@@ -240,7 +240,7 @@ def run(capsys, *argv):
     return code, out, err
 
 
-def test_cli_json_layout(capsys, tmp_path):
+def test_cli_json_layout(capsys, tmp_path, saved_figures):
     rec = synthetic_plate_record(duration_s=3.0)
     from biodyn.exposure import write_acceleration
 
@@ -259,7 +259,19 @@ def test_cli_json_layout(capsys, tmp_path):
     # --duration-h 8: A(8) equals a_w
     assert data["plate"]["a8_ms2"] == pytest.approx(data["plate"]["rms_ms2"])
     assert len(data["record_sha256"]) == 64
-    assert list((tmp_path / "fig").glob("*.png"))
+    # the figure: a_w and MTVV bars of the plate and each location, the numbers of the JSON, in
+    # model order
+    (name,) = saved_figures
+    assert (tmp_path / "fig" / name).is_file()
+    ax = saved_figures[name].axes[0]
+    locs = [t.get_text() for t in ax.get_xticklabels()]
+    assert locs == ["plate", "rearfoot", "midfoot", "forefoot", "toes", "ankle"]
+    values = [data["plate"], *(data["locations"][x] for x in locs[1:])]
+    heights = np.array([p.get_height() for p in ax.patches])
+    np.testing.assert_array_equal(heights[:6], [v["rms_ms2"] for v in values])
+    np.testing.assert_array_equal(heights[6:], [v["mtvv_ms2"] for v in values])
+    assert ax.get_ylabel().startswith("Wk-weighted acceleration")
+    assert ax.get_title() == "fas7+layer beta: exposure to plate.csv"
 
 
 @pytest.mark.parametrize(

@@ -151,7 +151,7 @@ def test_fas7_features_and_same_numbers_on_a_local_cluster():
     assert fac[int(np.argmax(st))] == f"k_{stiffest}"
 
 
-def test_cli_json_plot_and_bad_input(tmp_path, capsys, monkeypatch):
+def test_cli_json_plot_and_bad_input(tmp_path, capsys, monkeypatch, saved_figures):
     monkeypatch.setattr("biodyn.distributed.CONNECT_TIMEOUT_S", 0.5)  # a quick refusal
     rc = main(
         [
@@ -164,7 +164,23 @@ def test_cli_json_plot_and_bad_input(tmp_path, capsys, monkeypatch):
     d = json.loads(out)
     assert set(d["features"]["am_peak_hz"]) >= {"mu_star", "sigma", "mu_star_conf"}
     assert set(d["features"]["am_peak_hz"]["mu_star"]) == {"k_e", "c_e", "k_h"}
-    assert list(tmp_path.glob("*.png"))
+    # the figure: mu* per feature (rows) and factor (columns) of the JSON, each row over its
+    # largest (the documented normalization; a row of zeros, a feature no factor moves, stays
+    # 0), and sigma over the same largest mu*
+    (name,) = saved_figures
+    assert (tmp_path / name).is_file()
+    left, right = saved_figures[name].axes[:2]
+    feats = [t.get_text() for t in left.get_yticklabels()]
+    facs = [t.get_text() for t in left.get_xticklabels()]
+    assert set(feats) == set(d["features"]) and sorted(facs) == ["c_e", "k_e", "k_h"]
+    mu = np.array([[d["features"][f]["mu_star"][x] for x in facs] for f in feats], dtype=float)
+    sigma = np.array([[d["features"][f]["sigma"][x] for x in facs] for f in feats], dtype=float)
+    top = np.nanmax(mu, axis=1, keepdims=True)
+    top = np.where(top > 0, top, 1.0)
+    assert np.any(top != 1.0)  # some feature does depend on the factors
+    np.testing.assert_allclose(left.images[0].get_array(), np.clip(mu / top, 0, 1), rtol=1e-12)
+    np.testing.assert_allclose(right.images[0].get_array(), np.clip(sigma / top, 0, 1), rtol=1e-12)
+    assert "morris sensitivity, fas7 (beta)" in saved_figures[name].texts[0].get_text()
     # without --quiet the bar goes to stderr only: stdout is still exactly one JSON document
     rc = main(
         ["sensitivity", "fas7", "--method", "morris", "--n", "2", "--factors", "k_e", "--json"]

@@ -40,7 +40,7 @@ def test_three_second_excerpt_fits_two_strides(tmp_path, capsys, record, events)
     np.testing.assert_allclose(s["per_stride"]["measured_stride_s"]["max"], max(np.diff(hs[5:8])))
 
 
-def test_two_plate_trial_fits_t1_and_t2_together(tmp_path, capsys, record, events):
+def test_two_plate_trial_fits_t1_and_t2_together(tmp_path, capsys, record, events, saved_figures):
     # the paper's experiment: right stance on one plate, the following left stance on the next
     hs, to = events.heel_strikes, events.toe_offs
     trial = two_plate_trial(record, hs, to, 5)
@@ -50,7 +50,8 @@ def test_two_plate_trial_fits_t1_and_t2_together(tmp_path, capsys, record, event
     code = main([*args, "--plot", str(figs)])
     s = json.loads(capsys.readouterr().out)
     assert code == 0 and s["n_strides"] == 1 and s["stride_kinds"] == ["step"]
-    assert (figs / "motive_fit_stride.png").stat().st_size > 0  # T1 and T2 drawn
+    assert (figs / "motive_fit_stride.png").is_file()
+    _check_two_plate_fit_figure(saved_figures["motive_fit_stride.png"], s, path)
     assert s["left_measured"] and s["next_stride_r2"] is None
     # the period from the succession of contacts, 2 x (left - right heel strike), equals the
     # record's stride the trial was built from (the left stance was placed half a stride on);
@@ -317,3 +318,26 @@ def test_two_plate_trial_cut_during_the_left_stance(record, events):
     assert w.kind == "step" and w.left_stance is None
     assert w.period == pytest.approx(hs[6] - hs[5], abs=1e-3)
     assert a.stride_fits[0].r2_left is not None and a.stride_fits[0].r2 >= 0.97
+
+
+def _check_two_plate_fit_figure(fig, s, path):
+    """The stride figure of a two-plate trial draws T1 and T2: measured dots that are the trial's
+    own samples (right plate, left plate), and the fitted curves, titled with the fit's R^2."""
+    ax = fig.axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    assert set(lines) >= {
+        "measured T1",
+        "simulated T1 (our fit)",
+        "measured T2",
+        "simulated T2 (our fit)",
+    }
+    # the dots are the file's force values (right plate column 2, left column 3), sample for
+    # sample, and the two feet's are not mixed up
+    data = np.loadtxt(path, delimiter=",")
+    for name, column in (("measured T1", data[:, 1]), ("measured T2", data[:, 2])):
+        y = lines[name].get_ydata()
+        assert y.size > 50 and np.all(np.isin(y, column))
+    t1 = lines["measured T1"].get_ydata()
+    assert not np.all(np.isin(t1[t1 > 100], data[:, 2]))  # T1's stance is not the left plate's
+    assert f"R^2 = {s['r2']:.4f}" in ax.get_title()
+    assert ax.get_ylabel() == "vertical force (N)"
