@@ -278,9 +278,12 @@ def test_fit_demo_piece(tmp_path, saved_figures, monkeypatch):
 
 
 def test_shipped_synthetic_example_is_reproducible(tmp_path, capsys):
-    """The shipped example file is what its header's command makes from the current beta set
-    (so a re-tune of the model cannot leave stale data behind). Values are printed to 8
-    significant digits: agreement to 1e-7 relative."""
+    """REGRESSION PIN (docs/testing.md): the shipped example file is what its header's command
+    makes from the current beta set (so a re-tune of the model cannot leave stale data behind).
+    Values are printed to 8 significant digits: agreement to 1e-7 relative. It compares the
+    package with itself; the real checks of the same numbers are the reference assembly's
+    (tests/reference/: output rows at the paper's points, python-control, solve_ivp) and
+    tests/identify/test_objective.py::test_noise_free_synthetic_data_match_the_reference_model."""
     from pathlib import Path
 
     from biodyn.data import __file__ as data_init

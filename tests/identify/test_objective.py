@@ -112,24 +112,31 @@ def _straddling():
 
 
 @pytest.mark.parametrize("measured_convention", ["minus_pi_pi", "zero_two_pi"])
-def test_phase_errors_straddling_pi_by_hand(measured_convention):
-    """Eqs 6-7 and 10-11 on phases that cross -pi/pi and 0. The measured phases are given in
-    either convention ((-pi, pi] or [0, 2 pi), as a data file might store them): the errors must
-    not change. Hand values (docs/testing.md): differences 2 pi - 6 = 0.28319, 0.3 and -0.2, so
-    eps_arg = sqrt((0.28319^2 + 0.09 + 0.04) / 3) = 0.26470; apparent mass: -6.22 -> 2 pi - 6.22
-    = 0.06319 and 0.1, eps_arg = sqrt((0.06319^2 + 0.01) / 2) = 0.08364."""
+def test_phase_errors_straddling_pi_by_hand(measured_convention, tmp_path):
+    """Eqs 6-7 and 10-11 on phases that cross -pi/pi and 0. The measured phases are written to a
+    curves file (``phase_rad`` column) in either convention, (-pi, pi] or [0, 2 pi), as a data
+    file might store them, and read back: the errors must not change. Hand values
+    (docs/testing.md): differences 2 pi - 6 = 0.28319, 0.3 and -0.2, so eps_arg =
+    sqrt((0.28319^2 + 0.09 + 0.04) / 3) = 0.26470; apparent mass: -6.22 -> 2 pi - 6.22 = 0.06319
+    and 0.1, eps_arg = sqrt((0.06319^2 + 0.01) / 2) = 0.08364."""
+    from biodyn.io.curves import read_curves
+
     f, meas, model, am_f, am_meas, am_model = _straddling()
+    rows = [("rearfoot", f, meas), ("apparent_mass", am_f, am_meas)]
+    lines = ["frequency_hz,quantity,magnitude,phase_rad"]
+    for q, freqs, z in rows:
+        ph = np.angle(z)  # (-pi, pi]
+        if measured_convention == "zero_two_pi":
+            ph = np.mod(ph, 2 * np.pi)  # 3.0 stays, -0.2 -> 6.083, -3.0 -> 3.283, ...
+        lines += [
+            f"{fi:g},{q},{float(abs(zi))!r},{float(p)!r}"
+            for fi, zi, p in zip(freqs, z, ph, strict=True)
+        ]
     if measured_convention == "zero_two_pi":
-        # rebuild the measured values from [0, 2 pi) phases: same complex numbers to rounding
-        ph = np.mod(np.angle(meas), 2 * np.pi)
-        meas = np.abs(meas) * np.exp(1j * ph)
-        ph_am = np.mod(np.angle(am_meas), 2 * np.pi)
-        am_meas = np.abs(am_meas) * np.exp(1j * ph_am)
-    curves = {
-        "rearfoot": Curve("rearfoot", f, meas),
-        "apparent_mass": Curve("apparent_mass", am_f, am_meas),
-    }
-    d = ObjectiveData.from_curves(MeasuredCurves(curves, source="hand"), LOCS)
+        assert "6.083185307179586" in "\n".join(lines)  # the file really holds [0, 2 pi) phases
+    path = tmp_path / "curves.csv"
+    path.write_text("\n".join(lines) + "\n")
+    d = ObjectiveData.from_curves(read_curves(path), LOCS)
     np.testing.assert_array_equal(d.frequency_hz, [2.0, 4.0, 10.0, 20.0, 30.0])
     t = np.zeros((5, 1), dtype=complex)
     t[2:, 0] = model

@@ -3,6 +3,11 @@ weights alpha and beta (DE seed 2) from start values off the truth by a factor 2
 
 The full-budget run with timings is ``benchmarks/bench_fit.py``; here the default budget
 (popsize 4 x 16, at most 300 generations) keeps each fit to a few seconds.
+
+The data are made by the package's own response (``synthesize``), so an error of the model
+assembly would cancel between data and fit here; that it does not exist is checked apart:
+noise-free synthetic data equal the independent reference assembly's response to 1e-12
+(``tests/identify/test_objective.py::test_noise_free_synthetic_data_match_the_reference_model``).
 """
 
 from __future__ import annotations

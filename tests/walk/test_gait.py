@@ -50,7 +50,10 @@ def test_detect_events_ignores_flicker():
 
 
 def test_shipped_record_events(events):
-    # the data README: about 46 strides of about 1.2 s, stance about 0.75 s, over about 55.6 s
+    # REGRESSION PIN (docs/testing.md): counts and means of the shipped record, from the data
+    # README; the real check of the event detection, to one sample on records with known events,
+    # is tests/walk/test_gait_reference.py.
+    # The data README: about 46 strides of about 1.2 s, stance about 0.75 s, over about 55.6 s
     assert events.heel_strikes.size == 46
     assert events.mean_stride() == pytest.approx(1.2, abs=0.02)
     stance = events.toe_offs[:-1] - events.heel_strikes[:-1]
