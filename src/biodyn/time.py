@@ -198,7 +198,7 @@ class SwitchedSystem:
                     rows[j, :n] = -kel[i] * d[i] * mass_scale
                     rows[j, n:] = -cel[i] * d[i] * mass_scale
             output[s] = rows
-        grav = model.gravity_forces() if g is None else model.gravity_forces(g)
+        grav = model.gravity_forces(params=p) if g is None else model.gravity_forces(g, params=p)
         m0 = model.matrices(p, active=model.active_elements(names[0])).M_FF
         return cls(
             mass=m0 * mass_scale,

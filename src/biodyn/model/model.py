@@ -426,12 +426,24 @@ class Model:
         """Sum of all body masses (kg)."""
         return float(sum(b.mass for b in self.bodies if isinstance(b, PointMass | Segment)))
 
-    def gravity_forces(self, g: float = STANDARD_GRAVITY) -> FloatArray:
-        """Generalized gravity forces on the free coordinates (N or N m), gravity along -y."""
+    def gravity_forces(
+        self, g: float = STANDARD_GRAVITY, params: ArrayLike | str | None = None
+    ) -> FloatArray:
+        """Generalized gravity forces on the free coordinates (N or N m), gravity along -y.
+
+        ``params`` (one vector or set name) gives the point masses named by parameters
+        (``mass = "m_b"``), as in :meth:`mass_matrix`; default: the default set's values.
+        """
         f = np.zeros(len(self.coordinate_names) + len(self.base_names))
+        p = None if params is None else self._as_params(params)
+        if p is not None and p.ndim != 1:
+            raise ParameterError("gravity_forces takes one parameter set, shape (n_params,)")
         for b in self.bodies:
             if isinstance(b, PointMass):
-                f[self._coordinate_index[b.coordinate]] -= b.mass * g
+                mass = b.mass
+                if p is not None and b.mass_parameter:
+                    mass = float(p[self._param_index[b.mass_parameter]])
+                f[self._coordinate_index[b.coordinate]] -= mass * g
             elif isinstance(b, Segment):
                 cm = self.point(f"{b.name}@{b.com_fraction!r}")
                 f -= b.mass * g * cm.jacobian[1]
