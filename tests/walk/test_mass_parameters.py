@@ -48,3 +48,24 @@ def test_gravity_and_masses_follow_the_parameter_vector():
     assert ref.total_mass == pytest.approx(80.5 + 5.5, rel=1e-15)  # Table 1's 80.5 kg, head x 2
     # without a vector the default set's 5.5 kg, as before
     assert model.gravity_forces()[0] == pytest.approx(-5.5 * STANDARD_GRAVITY, rel=1e-15)
+
+
+def test_motive_forces_scale_the_vectors_masses(record, events):
+    """analyze_record scales the model to the subject's mass (here 70 kg) from the model's own
+    mass, that of the vector (86 kg with an 11 kg head), not the default set's 80.5 kg (which
+    made a 74.8 kg subject of it); the fitted system's weight is then 70 g."""
+    from biodyn.identify.motive_record import analyze_record
+
+    model = _walk7_with_head_mass_parameter()
+    p = model.parameter_vector({"m_head": 11.0}, base=model.parameters())
+    assert reference(model, p).total_mass == pytest.approx(86.0, rel=1e-15)
+    hs = events.heel_strikes
+    res = analyze_record(
+        record.window(hs[1] - 0.01, hs[2] + 0.01),
+        model=model,
+        params=p,
+        body_mass=70.0,
+        whole_record=False,
+    )
+    # the body weight the fit reports: the scaled system's weight (sums of products: 1e-12)
+    assert res.stride_fits[0].body_weight_n == pytest.approx(70.0 * STANDARD_GRAVITY, rel=1e-12)

@@ -410,7 +410,7 @@ def analyze_record(
         wins = wins[:max_strides]
     ks = np.array([w.index for w in wins], dtype=np.intp)
     implied = windows_body_mass(t, f, wins, fl)
-    model_mass = float(mdl.total_mass)
+    model_mass = float(mdl.static_mass(params))  # masses may be parameters of the vector
     if body_mass == "estimate":
         mass = implied
     elif body_mass == "model":
