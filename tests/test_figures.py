@@ -26,6 +26,18 @@ def test_response_power_and_exposure_figures_name_their_set():
     plt.close("all")
 
 
+def test_model_sketch_labels_the_vectors_masses():
+    # m_b and m_c are parameters: the sketch of a vector labels its masses, not the default's
+    from biodyn.plots.fas import plot_model
+
+    p = M.parameter_vector({"m_b": 20.0, "m_c": 4.5}, base=M.parameters("beta"))
+    texts = {t.get_text() for t in plot_model(M, p).axes[0].texts}
+    assert {"m_b 20.0 kg", "m_c 4.5 kg"} <= texts
+    texts = {t.get_text() for t in plot_model(M).axes[0].texts}
+    assert {"m_b 7.7 kg", "m_c 26.4 kg"} <= texts  # the default set (beta and alpha: 7.703)
+    plt.close("all")
+
+
 def test_motive_force_profiles_in_body_weights_over_the_gait_cycle():
     from biodyn.data import walking_grf_path
     from biodyn.plots.walk import plot_force_profiles_gait

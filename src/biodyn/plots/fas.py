@@ -39,6 +39,7 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
         fig, ax = plt.subplots(figsize=(8, 4.5))
     else:
         fig = ax.figure
+    p = None if params is None else model._as_params(params)
     seg_pts = [
         model.point(f"{b.name}@{f}").position
         for b in model.bodies
@@ -79,8 +80,11 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
             )
         elif isinstance(b, PointMass):
             ax.plot(*draw[b.name], "s", ms=14, color="0.6", mec="k", zorder=3)
+            mass = b.mass  # the default set's, or the vector's when the mass is a parameter
+            if p is not None and p.ndim == 1 and b.mass_parameter:
+                mass = float(p[model.parameter_names.index(b.mass_parameter)])
             ax.annotate(
-                f"{b.name} {b.mass:.1f} kg",
+                f"{b.name} {mass:.1f} kg",
                 draw[b.name],
                 textcoords="offset points",
                 xytext=(12, -3),
