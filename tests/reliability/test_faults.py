@@ -152,11 +152,12 @@ def test_sigint_real_signal_during_simulate(tmp_path, curves_text):
         time.sleep(0.005)
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=120)
-    if p.returncode == 0:  # pragma: no cover - the write finished before the signal landed
+    # Under load the signal can land after the rename (the file is whole) and before the exit,
+    # so the rule is: whatever the exit status, a file that exists is complete.
+    if (tmp_path / "s.csv").exists():
         assert (tmp_path / "s.csv").read_text().count("\n") > 60000
-    else:
-        assert p.returncode == 130 and "Traceback" not in err
-        assert not (tmp_path / "s.csv").exists()
+    if p.returncode != 0:
+        assert p.returncode == 130 and "Traceback" not in err, err
     assert _temporaries(tmp_path) == []
 
 
