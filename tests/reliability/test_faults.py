@@ -21,7 +21,10 @@ from biodyn.io.output import atomic_open, atomic_write
 
 from .conftest import FIT, digest, setup
 
-LAUNCH = "import sys; from biodyn.cli import main; sys.exit(main(sys.argv[1:]))"
+# A shell's background job (`cmd &` without job control) starts with SIGINT ignored, and a child
+# inherits that: each subprocess puts back Python's own Ctrl-C handler, as in a terminal.
+DEFAULT_SIGINT = "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)"
+LAUNCH = DEFAULT_SIGINT + "; import sys; from biodyn.cli import main; sys.exit(main(sys.argv[1:]))"
 ENV = {**os.environ, "MPLBACKEND": "Agg", "OPENBLAS_NUM_THREADS": "1", "BIODYN_PROGRESS": "0"}
 
 
@@ -104,7 +107,9 @@ def test_file_size_limit(tmp_path, curves_text, args, target):
     assert _temporaries(tmp_path) == []
 
 
-DRIVER = """
+DRIVER = (
+    DEFAULT_SIGINT
+    + """
 import csv, os, signal, sys
 from biodyn.cli import main
 real_writer = csv.writer
@@ -119,6 +124,7 @@ class Interrupting:
 csv.writer = Interrupting
 sys.exit(main(sys.argv[1:]))
 """
+)
 
 
 @pytest.mark.parametrize("target", ["existing.csv", "new.csv"])
