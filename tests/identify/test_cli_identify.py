@@ -168,7 +168,7 @@ def test_montecarlo_text_and_plots(tmp_path, capsys, synth_file, saved_figures):
     mc = monte_carlo(fas7(), "alpha", n=10, seed=0, keep_responses=True)
     model = make_model("fas7")
     fig = saved_figures["fas7_montecarlo_alpha.png"]
-    assert "10 Monte Carlo draws, SD 20 %" in fig.texts[0].get_text()
+    assert "fas7: 10 Monte Carlo draws about alpha, SD 20 %" in fig.texts[0].get_text()
     axes = np.array(fig.axes).reshape(2, 6)
     f = np.arange(2.0, 101.0)  # the documented Monte Carlo grid
     t_nom, am_nom = frequency_response(reference(model, "alpha"), f)
@@ -268,7 +268,7 @@ def test_fit_demo_piece(tmp_path, saved_figures, monkeypatch):
             np.testing.assert_allclose(black.get_ydata(), np.abs(want), rtol=0, atol=1e-11)
     # Figure 5 is the study of 100 draws at SD 20 % about the fit (its nominal checked above)
     mc_title = saved_figures["fas7_montecarlo_fit.png"].texts[0].get_text()
-    assert "100 Monte Carlo draws, SD 20 %" in mc_title
+    assert "fas7: 100 Monte Carlo draws about fit, SD 20 %" in mc_title
     # Figure 6: COV bars in percent, and the summary line's mean is the bars' mean (the mean of
     # the per-frequency means over locations is the overall mean: equal weights)
     cov_ax = saved_figures["fas7_cov_sd_over_mean_fit.png"].axes[0]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -101,5 +102,6 @@ def _check_motive_figures(figs, s, record, hs):
     ] == [["F3"], ["F4", "F5"], ["F6", "F7"]]
     title = figs["motive_fit_phase_locked.png"].axes[0].get_title()
     assert (
-        title == f"whole record, phase-locked: R^2 = {s['whole_record']['phase_locked']['r2']:.4f}"
+        title == f"{Path(s['grf']).name}: whole record, phase-locked: "
+        f"R^2 = {s['whole_record']['phase_locked']['r2']:.4f}"
     )
