@@ -51,7 +51,36 @@ import numpy as np
 
 from .errors import BiodynError
 
-__all__ = ["ATTRS_PREFIX", "BatchMixin", "ResultMixin", "read_csv", "require_pandas", "to_csv"]
+__all__ = [
+    "ATTRS_PREFIX",
+    "BatchMixin",
+    "ResultMixin",
+    "json_key_attribute",
+    "read_csv",
+    "require_pandas",
+    "to_csv",
+]
+
+_IN_TO_DICT: set[int] = set()
+
+
+def json_key_attribute(obj: Any, name: str, ready: str) -> Any:
+    """``obj.name`` for a key of ``obj.to_dict()`` that is not an attribute (the "Names" rule).
+
+    For a class's ``__getattr__``. ``ready`` names an instance attribute that ``__init__`` sets:
+    before it exists (unpickling, copying) and while ``obj.to_dict()`` itself runs, every
+    lookup is an ``AttributeError``, so an attribute missing inside ``to_dict`` cannot recurse.
+    """
+    if name.startswith("_") or ready not in obj.__dict__ or id(obj) in _IN_TO_DICT:
+        raise AttributeError(name)
+    _IN_TO_DICT.add(id(obj))
+    try:
+        d = obj.to_dict()
+    finally:
+        _IN_TO_DICT.discard(id(obj))
+    if name in d:
+        return d[name]
+    raise AttributeError(f"{type(obj).__name__} has no attribute {name!r}")
 
 
 def require_pandas() -> Any:

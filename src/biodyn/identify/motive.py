@@ -59,6 +59,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import BiodynError, DataFileError
 from ..gait import GaitEvents, GaitSchedule, detect_events
 from ..model.model import STANDARD_GRAVITY
+from ..results import json_key_attribute
 from ..time import SwitchedSystem, periodic_response
 from .motive_forms import (
     FORMS,
@@ -502,7 +503,6 @@ def regression(
 
 # ----------------------------------------------------------------------------- fits
 #: results whose to_dict() is being computed (the attribute fallback stays out of it)
-_IN_TO_DICT: set[int] = set()
 
 
 @dataclass(frozen=True)
@@ -571,16 +571,7 @@ class MotiveFit:
     def __getattr__(self, name: str) -> Any:
         """Every key of :meth:`to_dict` is an attribute too (``fit.n_harmonics``,
         ``fit.condition_number``...; ``lambda`` only through ``getattr``)."""
-        if name.startswith("_") or "solution" not in self.__dict__ or id(self) in _IN_TO_DICT:
-            raise AttributeError(name)
-        _IN_TO_DICT.add(id(self))  # an attribute missing inside to_dict must not recurse
-        try:
-            d = self.to_dict()
-        finally:
-            _IN_TO_DICT.discard(id(self))
-        if name in d:
-            return d[name]
-        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
+        return json_key_attribute(self, name, "solution")
 
     @property
     def bound_active(self) -> bool:

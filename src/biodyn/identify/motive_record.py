@@ -43,6 +43,7 @@ from ..errors import BiodynError, DataFileError
 from ..gait import GaitEvents, detect_events
 from ..io.grf import GroundForceRecord
 from ..model.model import STANDARD_GRAVITY
+from ..results import json_key_attribute
 from ..time import SwitchedSystem
 from .motive import (
     DEFAULT_MAX_FORCE_BW,
@@ -65,7 +66,6 @@ __all__ = ["RecordAnalysis", "RecordAnalysisTable", "analyze_record", "format_re
 
 
 #: results whose to_dict() is being computed (the attribute fallback stays out of it)
-_IN_TO_DICT: set[int] = set()
 
 
 @dataclass(frozen=True)
@@ -138,16 +138,7 @@ class RecordAnalysis:
     def __getattr__(self, name: str) -> Any:
         """Every key of :meth:`to_dict` is an attribute too (``a.r2``, ``a.n_strides``,
         ``a.period_s``: the medians over the strides)."""
-        if name.startswith("_") or "stride_fits" not in self.__dict__ or id(self) in _IN_TO_DICT:
-            raise AttributeError(name)
-        _IN_TO_DICT.add(id(self))  # an attribute missing inside to_dict must not recurse
-        try:
-            d = self.to_dict()
-        finally:
-            _IN_TO_DICT.discard(id(self))
-        if name in d:
-            return d[name]
-        raise AttributeError(f"{type(self).__name__} has no attribute {name!r}")
+        return json_key_attribute(self, name, "stride_fits")
 
     def __len__(self) -> int:
         """Number of fitted strides."""
