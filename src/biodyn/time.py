@@ -381,20 +381,22 @@ def _eval_forces(
     else:
         arr = np.asarray(forces, dtype=float)
         if arr.ndim == 1 and arr.shape == (n,):
-            return np.broadcast_to(arr, (1, t_nodes.size, n)).copy()
-        if arr.ndim == 2:
-            arr = arr[None]
-        if t_given is None or arr.ndim != 3 or arr.shape[1:] != (t_given.size, n):
-            raise BiodynError(
-                f"forces has shape {np.shape(forces)}; expected ({n},), (len(t), {n}) or "
-                f"(n_batch, len(t), {n}), or a callable of t"
-            )
-        # linear interpolation between the given samples (what the first-order hold assumes)
-        pos = np.interp(t_nodes, t_given, np.arange(t_given.size))
-        i0 = np.clip(np.floor(pos).astype(int), 0, max(t_given.size - 2, 0))
-        w = (pos - i0)[None, :, None]
-        i1 = np.minimum(i0 + 1, t_given.size - 1)
-        u = arr[:, i0] * (1 - w) + arr[:, i1] * w
+            # a constant force (checked for NaN below like the others)
+            u = np.broadcast_to(arr, (1, t_nodes.size, n)).copy()
+        else:
+            if arr.ndim == 2:
+                arr = arr[None]
+            if t_given is None or arr.ndim != 3 or arr.shape[1:] != (t_given.size, n):
+                raise BiodynError(
+                    f"forces has shape {np.shape(forces)}; expected ({n},), (len(t), {n}) or "
+                    f"(n_batch, len(t), {n}), or a callable of t"
+                )
+            # linear interpolation between the given samples (what the first-order hold assumes)
+            pos = np.interp(t_nodes, t_given, np.arange(t_given.size))
+            i0 = np.clip(np.floor(pos).astype(int), 0, max(t_given.size - 2, 0))
+            w = (pos - i0)[None, :, None]
+            i1 = np.minimum(i0 + 1, t_given.size - 1)
+            u = arr[:, i0] * (1 - w) + arr[:, i1] * w
     if not np.all(np.isfinite(u)):
         raise BiodynError("forces contain NaN or infinite values; give finite forces")
     return u
@@ -473,7 +475,10 @@ def _check_rk4_stable(a: NDArray[np.float64], h: NDArray[np.float64], support: s
     ``|R(z)| <= 1`` for every mode of every phase.
     """
     lam = np.linalg.eigvals(a)
-    lam = lam[lam.real < -1e-9 * max(1.0, float(np.abs(lam).max()))]  # decaying modes only
+    scale = max(1.0, float(np.abs(lam).max()))
+    # decaying and undamped (oscillating) modes; not the rigid-body modes at 0 (R = 1 there,
+    # numerically split by about sqrt(eps)) nor growing ones (unstable at any step)
+    lam = lam[(lam.real < 1e-9 * scale) & (np.abs(lam) > 1e-6 * scale)]
     if lam.size == 0:
         return
     z = h[:, None] * lam[None, :]
@@ -858,7 +863,9 @@ def _peaks(
     interior local maximum that could hold the global one -- its value plus the larger
     neighbouring change reaches the largest node value -- is refined by a bounded scalar
     search (Brent, to 1e-10 s) over the two adjacent steps, propagating the state exactly
-    (first-order hold) from the node before.
+    (first-order hold) from the node before; so is the step next to each end of a smooth
+    piece (the run's ends, both sides of a switch or event) where that end is the larger
+    value of the step (a force still rising after a touchdown jump peaks inside that step).
     """
     from scipy.optimize import minimize_scalar
 
@@ -869,7 +876,7 @@ def _peaks(
     both = np.maximum(fl, fr)
     best = both.max(axis=0)
     best_t = t[np.argmax(both, axis=0)]
-    if m < 3:
+    if m < 2:
         return best, best_t
 
     def partial(j: int, s: float) -> NDArray[np.float64]:
@@ -881,19 +888,33 @@ def _peaks(
         return _force(system, feet, sup, zs, r[j])
 
     inner = np.arange(1, m - 1)
-    smooth = (left[inner] == right[inner]) & (np.diff(t)[:-1] > 0) & (np.diff(t)[1:] > 0)
+    h = np.diff(t)
+    smooth = (left[inner] == right[inner]) & (h[:-1] > 0) & (h[1:] > 0)
+    # the ends of the smooth pieces: the run's ends and both sides of every switch or event
+    joint = np.ones(m, dtype=bool)
+    joint[inner] = ~smooth
     for o in range(len(system.outputs)):
         f, before, after = fr[inner, o], fr[inner - 1, o], fl[inner + 1, o]
         slack = np.maximum(np.abs(f - before), np.abs(after - f))
-        tiny = 1e-12 * max(1.0, float(np.abs(f).max()))
+        tiny = 1e-12 * max(1.0, float(np.abs(both[:, o]).max()))
         ok = smooth & (f >= before) & (f >= after) & (slack > tiny) & (f + slack >= best[o])
-        cand = inner[ok]
+        bounds = [f[ok] + slack[ok]]
+        steps = [np.stack([inner[ok] - 1, inner[ok]], axis=1)]
+        # a piece's end node that is the larger end of its step: the maximum may lie inside
+        # that step (e.g. a force still rising just after a touchdown jump)
+        a, b = fr[:-1, o], fl[1:, o]  # each step's start and end values
+        for end, other, at_joint in ((a, b, joint[:-1]), (b, a, joint[1:])):
+            d = np.abs(end - other)
+            ok = at_joint & (h > 0) & (end >= other) & (d > tiny) & (end + d >= best[o])
+            bounds.append(end[ok] + d[ok])
+            steps.append(np.stack([np.nonzero(ok)[0]] * 2, axis=1))
+        bound_all, steps_all = np.concatenate(bounds), np.concatenate(steps)
         # most promising first; stop once no candidate can beat the best found so far
-        order = np.argsort(-(f[ok] + slack[ok]), kind="stable")
-        for j, bound in zip(cand[order], (f[ok] + slack[ok])[order], strict=True):
+        order = np.argsort(-bound_all, kind="stable")
+        for pair, bound in zip(steps_all[order], bound_all[order], strict=True):
             if bound < best[o]:
                 break
-            for jj in (j - 1, j):
+            for jj in dict.fromkeys(pair.tolist()):
                 res = minimize_scalar(
                     lambda s, jj=jj, o=o: -partial(jj, s)[o],
                     bounds=(0.0, float(t[jj + 1] - t[jj])),

@@ -15,8 +15,15 @@ import csv
 import numpy as np
 import pytest
 
-from biodyn.errors import OutputError
-from biodyn.time import TimeResponse
+from biodyn.errors import BiodynError, OutputError, UnstableModelError
+from biodyn.gait import GaitSchedule
+from biodyn.time import (
+    SwitchedSystem,
+    TimeResponse,
+    periodic_response,
+    simulate,
+    static_equilibrium,
+)
 
 
 def _response_by_hand() -> TimeResponse:
@@ -71,3 +78,707 @@ def test_table_columns_and_csv_round_trip(tmp_path):
     # a folder is no file name; the error names the option
     with pytest.raises(OutputError, match="time series"):
         r.to_csv(tmp_path)
+
+
+# ----------------------------------------------------------------------------- a two-leg system
+# Two masses, each on its own ground element (T1 under mass 0, T2 under mass 1), joined by a
+# Kelvin-Voigt element; all four supports. Poles about 20-90 rad/s, damping ratios 0.02-0.2.
+M2 = np.array([3.0, 2.0])
+K12, C12 = 2000.0, 5.0
+KG, CG = np.array([8000.0, 6000.0]), np.array([30.0, 20.0])
+ON = {"double": (1, 1), "right": (1, 0), "left": (0, 1), "flight": (0, 0)}
+G0 = 9.81
+
+
+def two_leg(g: float = G0) -> SwitchedSystem:
+    damping, stiffness, output = {}, {}, {}
+    for s, on in ON.items():
+        on = np.array(on, dtype=float)
+        stiffness[s] = np.array([[K12, -K12], [-K12, K12]]) + np.diag(on * KG)
+        damping[s] = np.array([[C12, -C12], [-C12, C12]]) + np.diag(on * CG)
+        rows = np.zeros((2, 4))
+        rows[0, [0, 2]] = -on[0] * KG[0], -on[0] * CG[0]
+        rows[1, [1, 3]] = -on[1] * KG[1], -on[1] * CG[1]
+        output[s] = rows
+    return SwitchedSystem(
+        mass=np.diag(M2),
+        damping=damping,
+        stiffness=stiffness,
+        gravity=-M2 * g,
+        output=output,
+        coordinates=("y1", "y2"),
+        outputs=("T1", "T2"),
+    )
+
+
+def state_matrix(support: str) -> np.ndarray:
+    """``A`` of the two-leg system written out from its physics (not from state_matrices)."""
+    on = np.array(ON[support], dtype=float)
+    k = np.array([[K12 + on[0] * KG[0], -K12], [-K12, K12 + on[1] * KG[1]]])
+    c = np.array([[C12 + on[0] * CG[0], -C12], [-C12, C12 + on[1] * CG[1]]])
+    return np.block([[np.zeros((2, 2)), np.eye(2)], [-k / M2[:, None], -c / M2[:, None]]])
+
+
+def rk4_polynomial(x: np.ndarray) -> np.ndarray:
+    """RK4's amplification matrix ``I + X + X^2/2 + X^3/6 + X^4/24`` of a linear system."""
+    i = np.eye(x.shape[0])
+    x2 = x @ x
+    return i + x + x2 / 2 + x2 @ x / 6 + x2 @ x2 / 24
+
+
+def reference_run(t, supports, u, z0, step_map, refs=None):
+    """State at every t of ``z' = A_s z + M^-1 u(t)``, u linear between the t, by steps of
+    the augmented autonomous system ``[z, 1, s]`` (s = time into the step): ``step_map`` is
+    ``scipy.linalg.expm`` (exact solution) or :func:`rk4_polynomial` (what RK4 computes).
+    ``refs``: zero-force references, reset to the foot's position at its heel strikes and
+    acting as the force ``k r`` on a foot on the ground."""
+    from scipy.linalg import expm  # noqa: F401  (the callers pass it)
+
+    z = np.array(z0, dtype=float)
+    out = [z.copy()]
+    r = np.zeros(2)
+    for k in range(t.size - 1):
+        s = supports[k]
+        on = np.array(ON[s], dtype=bool)
+        if refs is not None:
+            before = np.array(ON[supports[k - 1]], dtype=bool) if k else on
+            land = on & ~before
+            r[land] = z[:2][land]
+        h = t[k + 1] - t[k]
+        u0, u1 = u[k].copy(), u[k + 1].copy()
+        if refs is not None:
+            u0 += on * KG * r
+            u1 += on * KG * r
+        aug = np.zeros((6, 6))
+        aug[:4, :4] = state_matrix(s)
+        aug[2:4, 4] = u0 / M2
+        aug[2:4, 5] = (u1 - u0) / h / M2
+        aug[5, 4] = 1.0
+        z = (step_map(aug * h) @ np.concatenate([z, [1.0, 0.0]]))[:4]
+        out.append(z.copy())
+    return np.array(out)
+
+
+T_GRID = np.linspace(0.0, 0.9, 91)  # 10 ms output steps; the switches are grid points
+PHASES = [
+    (0, 20, "double"),
+    (20, 35, "right"),
+    (35, 45, "flight"),
+    (45, 70, "left"),
+    (70, 90, "double"),
+]
+
+
+def walking_schedule() -> GaitSchedule:
+    bounds = [T_GRID[i] for i, _, _ in PHASES] + [T_GRID[PHASES[-1][1]]]
+    return GaitSchedule(np.array(bounds), tuple(s for _, _, s in PHASES))
+
+
+def step_supports() -> list[str]:
+    return [s for i0, i1, s in PHASES for _ in range(i0, i1)]
+
+
+def sampled_forces() -> np.ndarray:
+    """Two input sets (n_batch, n_t, 2): a smooth push on each mass and a sampled noise."""
+    rng = np.random.default_rng(3)
+    w = 2 * np.pi / 0.9
+    f = np.zeros((2, T_GRID.size, 2))
+    f[0, :, 0] = 40.0 * np.sin(w * T_GRID)
+    f[0, :, 1] = 25.0 * np.cos(2 * w * T_GRID)
+    f[1] = rng.normal(scale=30.0, size=(T_GRID.size, 2))
+    return f
+
+
+def reference_refs(z: np.ndarray, supports: list[str]) -> np.ndarray:
+    """Zero-force references: each foot's position at its last heel strike (0 before)."""
+    r = np.zeros((z.shape[0], 2))
+    for k in range(1, z.shape[0]):
+        r[k] = r[k - 1]
+        if k < len(supports):
+            land = np.array(ON[supports[k]], bool) & ~np.array(ON[supports[k - 1]], bool)
+            r[k, land] = z[k, :2][land]
+    return r
+
+
+def forces_by_hand(z: np.ndarray, supports: list[str], r: np.ndarray | None = None) -> np.ndarray:
+    """T1, T2 of states z (n_t, 4): -(k y + c y') (+ k r, zero-force) on a foot on the ground."""
+    sup = [*supports, supports[-1]]  # the output at a switch belongs to the next phase
+    on = np.array([ON[s] for s in sup], dtype=float)
+    f = -(KG * z[:, :2] + CG * z[:, 2:])
+    if r is not None:
+        f = f + KG * r
+    return on * f
+
+
+@pytest.mark.parametrize(
+    "method, contact, peaks",
+    [
+        ("exact", "switched", False),
+        ("exact", "switched", True),  # the reference-carrying loop used for peaks
+        ("exact", "zero-force", False),
+        ("rk4", "switched", False),
+        ("rk4", "zero-force", False),
+    ],
+)
+def test_run_equals_step_by_step_matrix_maps(method, contact, peaks):
+    # The exact integrator against scipy's expm of each step, RK4 against its amplification
+    # polynomial, on a schedule with all four supports (flight: the free pair has a double
+    # pole at 0 and takes the expm route), two input sets, a non-static start, gravity.
+    from scipy.linalg import expm
+
+    sys2 = two_leg()
+    u = sampled_forces()
+    x0, v0 = np.array([-0.004, -0.006]), np.array([0.05, -0.08])
+    r = simulate(
+        sys2,
+        walking_schedule(),
+        T_GRID,
+        u,
+        x0=x0,
+        v0=v0,
+        method=method,
+        contact=contact,
+        peaks=peaks,
+    )
+    sup = step_supports()
+    zf = contact == "zero-force"
+    for b in range(2):
+        ref = reference_run(
+            T_GRID,
+            sup,
+            u[b] + sys2.gravity,
+            np.concatenate([x0, v0]),
+            expm if method == "exact" else rk4_polynomial,
+            refs=zf or None,
+        )
+        # rounding only: both sides agree to 1e-14 of the largest value (measured; the
+        # package's eigen-route has cond(V) < 30 here), bounded with a margin of 10
+        for got, want in ((r.displacement[b], ref[:, :2]), (r.velocity[b], ref[:, 2:])):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-13 * np.abs(want).max())
+        rr = None
+        if zf:
+            rr = reference_refs(ref, sup)
+            np.testing.assert_allclose(r.reference[b], rr, rtol=0, atol=1e-13 * np.abs(rr).max())
+        gf = forces_by_hand(ref, sup, rr)
+        np.testing.assert_allclose(r.ground_forces[b], gf, rtol=0, atol=1e-13 * np.abs(gf).max())
+    assert list(r.support) == [*sup, "double"]
+    assert (r.method, r.contact) == (method, contact)
+    assert (r.reference is None) == (not zf)
+    assert (r.peak_ground_forces is None) == (not peaks)
+
+
+# ----------------------------------------------------------------------------- from_model
+# walk7 written out by hand from the paper's Table 1 and the links of walk7.toml (our topology,
+# docs/models/walk7.md): a second assembly that does not go through Model.matrices.
+TABLE1_K = {"k1": 310000.0, "k2": 183000.0, **{f"k{i}": 162800.0 for i in range(3, 9)}}
+TABLE1_C = {"c1": 400.0, "c2": 4750.0, "c3": 4585.0, "c4": 4585.0}
+TABLE1_C.update({"c5": 2064.0, "c6": 2064.0, "c7": 2064.0, "c8": 2064.0})
+MASSES = np.array([5.5, 20.0, 25.0, 9.0, 9.0, 6.0, 6.0])
+LINKS = [(0, 1, "1"), (1, 2, "2"), (2, 3, "3"), (2, 4, "4"), (3, 5, "5"), (4, 6, "6")]
+FEET = {"T1": (5, "7"), "T2": (6, "8")}  # output -> (coordinate, parameter index)
+WALK_ON = {"double": ("T1", "T2"), "right": ("T1",), "left": ("T2",), "flight": ()}
+
+
+def walk7_by_hand(support: str, k: dict, c: dict) -> tuple[np.ndarray, ...]:
+    kk, cc = np.zeros((7, 7)), np.zeros((7, 7))
+    for i, j, e in LINKS:
+        for mat, v in ((kk, k["k" + e]), (cc, c["c" + e])):
+            mat[[i, j], [i, j]] += v
+            mat[i, j] -= v
+            mat[j, i] -= v
+    rows = np.zeros((2, 14))
+    for o, name in enumerate(("T1", "T2")):
+        j, e = FEET[name]
+        if name in WALK_ON[support]:
+            kk[j, j] += k["k" + e]
+            cc[j, j] += c["c" + e]
+            rows[o, j], rows[o, 7 + j] = -k["k" + e], -c["c" + e]
+    return kk, cc, rows
+
+
+def test_from_model_equals_walk7_by_hand_scaled_and_with_other_g():
+    import biodyn
+
+    model = biodyn.models.walk7()
+    s = SwitchedSystem.from_model(model)
+    assert set(s.stiffness) == set(s.damping) == set(s.output) == set(WALK_ON)
+    assert s.outputs == ("T1", "T2") and s.coordinates == tuple(f"y{i}" for i in range(1, 8))
+    # one scaled copy with another g (both arguments change every number they should)
+    scale, g = 1.37, 9.79
+    s2 = SwitchedSystem.from_model(model, mass_scale=scale, g=g)
+    # the same numbers summed in another order: a few ulps (rtol 1e-14)
+    for sup in WALK_ON:
+        kk, cc, rows = walk7_by_hand(sup, TABLE1_K, TABLE1_C)
+        for sysx, f in ((s, 1.0), (s2, scale)):
+            np.testing.assert_allclose(sysx.stiffness[sup], f * kk, rtol=1e-14, atol=0)
+            np.testing.assert_allclose(sysx.damping[sup], f * cc, rtol=1e-14, atol=0)
+            np.testing.assert_allclose(sysx.output[sup], f * rows, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(s.mass, np.diag(MASSES), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(s2.mass, scale * np.diag(MASSES), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(s.gravity, -MASSES * 9.80665, rtol=1e-15)  # standard gravity
+    np.testing.assert_allclose(s2.gravity, -scale * MASSES * g, rtol=1e-15)
+    assert s2.total_weight == pytest.approx(scale * 80.5 * g, rel=1e-14)
+    # body-mass scaling keeps the static deflections (docstring): same g, scaled system
+    s3 = SwitchedSystem.from_model(model, mass_scale=scale)
+    np.testing.assert_allclose(
+        static_equilibrium(s3, "double"), static_equilibrium(s, "double"), rtol=1e-12
+    )
+
+
+def test_from_model_parameters_supports_and_ground_forces():
+    import biodyn
+
+    model = biodyn.models.walk7()
+    p = np.array(model.parameters(), dtype=float)
+    names = list(model.parameter_names)
+    p[names.index("k7")] *= 2.0
+    p[names.index("c8")] *= 3.0
+    k = dict(TABLE1_K, k7=2 * TABLE1_K["k7"])
+    c = dict(TABLE1_C, c8=3 * TABLE1_C["c8"])
+    # a subset of the supports, in the given order; outputs renamed and swapped
+    s = SwitchedSystem.from_model(
+        model, p, supports=("left", "double"), ground_forces={"L": "left_foot", "R": "right_foot"}
+    )
+    assert list(s.stiffness) == ["left", "double"] and s.outputs == ("L", "R")
+    for sup in ("left", "double"):
+        kk, cc, rows = walk7_by_hand(sup, k, c)
+        np.testing.assert_allclose(s.stiffness[sup], kk, rtol=1e-14, atol=0)
+        np.testing.assert_allclose(s.damping[sup], cc, rtol=1e-14, atol=0)
+        np.testing.assert_allclose(s.output[sup], rows[::-1], rtol=1e-14, atol=0)
+    np.testing.assert_allclose(s.mass, np.diag(MASSES), rtol=1e-15, atol=0)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"mass_scale": 0.0}, "mass_scale must be a positive number"),
+        ({"mass_scale": -1.0}, "mass_scale must be a positive number"),
+        ({"mass_scale": float("nan")}, "mass_scale must be a positive number"),
+        ({"supports": ()}, "has no support configurations"),
+        ({"ground_forces": {}}, "names no ground-force elements"),
+        ({"ground_forces": {"T1": "right_heel"}}, "names unknown element 'right_heel'"),
+        ({"params": np.ones((2, 20))}, "one parameter set"),
+    ],
+)
+def test_from_model_rejects_bad_input(kwargs, match):
+    import biodyn
+
+    model = biodyn.models.walk7()
+    if "params" in kwargs:
+        kwargs = {"params": np.tile(model.parameters(), (2, 1))}
+    with pytest.raises(BiodynError, match=match):
+        SwitchedSystem.from_model(model, **kwargs)
+
+
+def test_from_model_of_a_model_without_ground_forces_says_so():
+    import biodyn
+
+    fas7 = biodyn.models.fas7()  # no ground_forces in its metadata
+    with pytest.raises(BiodynError, match="names no ground-force elements; pass ground_forces"):
+        SwitchedSystem.from_model(fas7, supports=["standing"])
+
+
+# ----------------------------------------------------------------------------- static start
+def test_static_equilibrium_of_the_two_legs_by_hand():
+    sys2 = two_leg()
+    w1, w2 = M2 * G0
+    # one leg on the ground: it carries both weights; the other hangs from the link by w/K12
+    y1 = -(w1 + w2) / KG[0]
+    np.testing.assert_allclose(static_equilibrium(sys2, "right"), [y1, y1 - w2 / K12], rtol=1e-13)
+    # with an upward push f on each mass
+    f = np.array([7.0, 11.0])
+    y2 = -(w1 + w2 - f.sum()) / KG[1]
+    np.testing.assert_allclose(
+        static_equilibrium(sys2, "left", f), [y2 - (w1 - f[0]) / K12, y2], rtol=1e-13
+    )
+    # double support: K y = -w, solved by Cramer's rule
+    kd = np.array([[K12 + KG[0], -K12], [-K12, K12 + KG[1]]])
+    det = kd[0, 0] * kd[1, 1] - kd[0, 1] ** 2
+    yd = np.array([-w1 * kd[1, 1] - w2 * K12, -w2 * kd[0, 0] - w1 * K12]) / det
+    np.testing.assert_allclose(static_equilibrium(sys2, "double"), yd, rtol=1e-13)
+    with pytest.raises(UnstableModelError, match="'flight' has no static equilibrium"):
+        static_equilibrium(sys2, "flight")
+
+
+def test_static_start_under_a_constant_force_carries_weight_minus_force():
+    sys2 = two_leg()
+    f = np.array([20.0, -15.0])  # upward on mass 1, downward on mass 2
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("double",))
+    t = np.linspace(0.0, 0.5, 11)
+    r = simulate(sys2, sched, t, f)
+    # from the static state under gravity + f nothing moves; the feet carry the rest
+    total = r.ground_forces[0].sum(axis=1)
+    np.testing.assert_allclose(total, sys2.total_weight - f.sum(), rtol=1e-13)
+    np.testing.assert_allclose(r.velocity[0], 0.0, atol=1e-13)
+    np.testing.assert_allclose(
+        r.displacement[0],
+        np.broadcast_to(static_equilibrium(sys2, "double", f), (11, 2)),
+        rtol=1e-12,
+    )
+    # without gravity only f is carried
+    r0 = simulate(sys2, sched, t, f, gravity=False)
+    np.testing.assert_allclose(r0.ground_forces[0].sum(axis=1), -f.sum(), rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"x0": "rest"}, "x0 must be 'static' or an array"),
+        ({"x0": [0.0, 0.0, 0.0]}, r"x0 has shape \(3,\); expected \(2,\)"),
+        ({"v0": [0.0]}, r"v0 has shape \(1,\); expected \(2,\)"),
+        ({"forces": lambda tt: np.zeros((tt.size, 3))}, r"forces\(t\) returned shape"),
+        ({"forces": np.full(2, np.nan)}, "forces contain NaN or infinite values"),
+        ({"forces": np.zeros((4, 2))}, "forces has shape"),
+        ({"forces": np.zeros((1, 1, 11, 2))}, "forces has shape"),
+        ({"t": [[0.0, 1.0]]}, "must be a non-empty 1-D array of times"),
+        ({"t": []}, "must be a non-empty 1-D array of times"),
+        ({"t": [0.0, 0.1, 0.1]}, "must be strictly increasing"),
+        ({"t": [0.0, np.inf]}, "contains NaN or infinite values"),
+        ({"max_step": 0.0}, "max_step must be positive"),
+    ],
+)
+def test_simulate_names_the_bad_input(kwargs, match):
+    args = {"t": np.linspace(0.0, 0.1, 11), **kwargs}
+    t = args.pop("t")
+    with pytest.raises(BiodynError, match=match):
+        simulate(two_leg(), GaitSchedule(np.array([0.0, 1.0]), ("double",)), t, **args)
+
+
+def test_static_start_needs_a_support():
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("flight",))
+    with pytest.raises(UnstableModelError, match="'flight' at t\\[0\\] has no static equilibrium"):
+        simulate(two_leg(), sched, [0.0, 0.1])
+    # with an explicit start it falls freely: y = y0 - g t^2 / 2 (the pair moves rigidly)
+    t = np.linspace(0.0, 0.3, 31)
+    r = simulate(two_leg(), sched, t, x0=[0.1, 0.1], v0=[0.5, 0.5])
+    # the expm route for the free body (double pole at 0): exact for constant input, rounding
+    np.testing.assert_allclose(
+        r.displacement[0],
+        np.repeat((0.1 + 0.5 * t - G0 * t**2 / 2)[:, None], 2, 1),
+        rtol=0,
+        atol=1e-13,
+    )
+    np.testing.assert_allclose(r.ground_forces[0], 0.0, atol=0)
+
+
+# ----------------------------------------------------------------------------- RK4 stability
+def one_mass(m: float, c: float, k: float) -> SwitchedSystem:
+    return SwitchedSystem(
+        mass=np.array([[m]]),
+        damping={"right": np.array([[c]])},
+        stiffness={"right": np.array([[k]])},
+        gravity=np.array([-m * G0]),
+        output={"right": np.array([[-k, -c]])},
+        coordinates=("y",),
+        outputs=("T1",),
+    )
+
+
+def rk4_real_axis_limit() -> float:
+    """The real-axis end of RK4's stability region: the real root x < 0 of |R(x)| = 1,
+    i.e. of R(x) - 1 = x (1 + x/2 + x^2/6 + x^3/24), with numpy.roots (about 2.785)."""
+    roots = np.roots([1 / 24, 1 / 6, 1 / 2, 1.0])
+    return float(-roots[np.abs(roots.imag) < 1e-12].real[0])
+
+
+def test_rk4_stability_limit_of_an_overdamped_pole():
+    # m y'' + c y' + k y: real poles from the quadratic formula, the fast one near -c/m
+    m, c, k = 1.0, 1000.0, 1.0e4
+    fast = (c + np.sqrt(c**2 - 4 * m * k)) / (2 * m)
+    h_lim = rk4_real_axis_limit() / fast
+    sys1 = one_mass(m, c, k)
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("right",))
+    # 0.5 % below the limit (|R| = 0.97 for the fast pole) the run is stable and is what RK4
+    # computes: z_n = R(A h)^n z_0, with R the amplification polynomial (rounding only)
+    h = 0.995 * h_lim
+    t = np.arange(0.0, 0.8, h)
+    r = simulate(sys1, sched, t, x0=[0.01], gravity=False, method="rk4")
+    a = np.array([[0.0, 1.0], [-k / m, -c / m]])
+    step = rk4_polynomial(a * h)
+    want = [np.array([0.01, 0.0])]
+    for _ in range(t.size - 1):
+        want.append(step @ want[-1])
+    want = np.array(want)
+    np.testing.assert_allclose(r.displacement[0, :, 0], want[:, 0], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(r.velocity[0, :, 0], want[:, 1], rtol=0, atol=1e-12)
+    # 0.5 % above it (|R| = 1.03): refused, naming the smallest unstable step, the fastest
+    # pole and a step bound within 1 % of the true limit
+    steps = np.array([1.005, 1.2, 0.5]) * h_lim
+    t_bad = np.concatenate([[0.0], np.cumsum(steps)])
+    with pytest.raises(UnstableModelError, match="RK4 is unstable") as exc:
+        simulate(sys1, sched, t_bad, method="rk4")
+    msg = str(exc.value)
+    assert f"steps of {steps[0]:g} s in 'right' support" in msg
+    assert f"fastest pole {fast:.0f} 1/s" in msg
+    bound = float(msg.split("steps below about ")[1].split(" s")[0])
+    assert bound == pytest.approx(h_lim, rel=0.01)  # printed to 2 digits
+
+
+def test_rk4_stability_limit_of_an_undamped_oscillator():
+    # no damping: poles +-i w; RK4 keeps |R(i y)|^2 = 1 - y^6/72 + y^8/576 <= 1 up to
+    # y = w h = 2 sqrt(2). Beyond it the amplitude grows silently (no overflow in a short
+    # run), so the check must look at undamped modes too.
+    m, k = 1.0, 1.0e4
+    w = np.sqrt(k / m)
+    sys1 = one_mass(m, 0.0, k)
+    sched = GaitSchedule(np.array([0.0, 10.0]), ("right",))
+    t_ok = np.arange(0.0, 2.0, 0.99 * 2 * np.sqrt(2) / w)
+    r = simulate(sys1, sched, t_ok, x0=[0.01], gravity=False, method="rk4")
+    # |R| = 1 - 0.6 % per step: bounded, slowly damped (to 0.8 % of its start after 70 steps)
+    amp = np.abs(r.displacement[0, :, 0])
+    assert amp.max() <= 0.01 * (1 + 1e-12)
+    t_bad = np.arange(0.0, 2.0, 1.01 * 2 * np.sqrt(2) / w)
+    with pytest.raises(UnstableModelError, match="RK4 is unstable"):
+        simulate(sys1, sched, t_bad, x0=[0.01], gravity=False, method="rk4")
+    # a free body (a double pole at 0 in flight) is no RK4 instability: it falls as g t^2 / 2
+    free = SwitchedSystem(
+        mass=np.array([[2.0]]),
+        damping={"flight": np.array([[0.0]])},
+        stiffness={"flight": np.array([[0.0]])},
+        gravity=np.array([-2.0 * G0]),
+        output={"flight": np.zeros((1, 2))},
+        coordinates=("y",),
+        outputs=("T1",),
+    )
+    t = np.linspace(0.0, 1.0, 11)
+    fall = simulate(
+        free, GaitSchedule(np.array([0.0, 2.0]), ("flight",)), t, x0=[0.0], method="rk4"
+    )
+    # RK4 is exact for a quadratic solution (rounding only)
+    np.testing.assert_allclose(fall.displacement[0, :, 0], -G0 * t**2 / 2, rtol=0, atol=1e-14)
+
+
+# ----------------------------------------------------------------------------- inputs, small steps
+def ramp_closed_form(t, m, c, k, a):
+    """m y'' + c y' + k y = a t from rest: a/k (t - c/k) plus the decaying transient."""
+    wn, z = np.sqrt(k / m), c / (2 * np.sqrt(k * m))
+    wd = wn * np.sqrt(1 - z**2)
+    x0, v0 = a * c / k**2, -a / k
+    xt = np.exp(-z * wn * t) * (x0 * np.cos(wd * t) + (v0 + z * wn * x0) / wd * np.sin(wd * t))
+    return a / k * (t - c / k) + xt
+
+
+def test_tiny_steps_use_the_series_of_the_phi_functions():
+    # |lambda h| = 20 1/s * 2e-6 s = 4e-5 < 1e-4: the first-order-hold integrals come from
+    # the series phi1 = 1 + z/2 + z^2/6, phi2 = 1/2 + z/6 + z^2/24 (truncation z^3/24, 3e-15)
+    # rather than from (e^z - 1)/z, which cancels there. The ramp is linear between nodes, so
+    # the result is exact up to rounding: 25,000 steps of ~1e-16 each, below 1e-11 of the
+    # response (a/k * t = 5e-5 m at the end); any wrong series term errs by > 1e-6 of it.
+    m, c, k, a = 2.0, 3.0, 800.0, 4.0
+    sys1 = one_mass(m, c, k)
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("right",))
+    t = np.linspace(0.0, 0.05, 11)
+    r = simulate(
+        sys1, sched, t, lambda tt: (a * tt)[:, None], gravity=False, x0=[0.0], max_step=2e-6
+    )
+    want = ramp_closed_form(t, m, c, k, a)
+    np.testing.assert_allclose(r.displacement[0, :, 0], want, rtol=0, atol=1e-11 * a / k * t[-1])
+
+
+def test_sampled_forces_are_interpolated_linearly_between_samples():
+    # a ramp given by its samples every 0.1 s, integrated with 0.01 s substeps: the nodes
+    # between samples get the linear interpolation, so the result is the ramp's exact
+    # response (closed form, rounding only), for each of two input sets of a batch
+    m, c, k = 2.0, 3.0, 800.0
+    sys1 = one_mass(m, c, k)
+    sched = GaitSchedule(np.array([0.0, 2.0]), ("right",))
+    t = np.linspace(0.0, 1.0, 11)
+    u = np.stack([4.0 * t[:, None], -2.5 * t[:, None]])  # (2, 11, 1)
+    for forces in (u, lambda tt: np.stack([4.0 * tt[:, None], -2.5 * tt[:, None]])):
+        r = simulate(sys1, sched, t, forces, gravity=False, x0=[0.0], max_step=0.01)
+        for b, a in enumerate((4.0, -2.5)):
+            np.testing.assert_allclose(
+                r.displacement[b, :, 0],
+                ramp_closed_form(t, m, c, k, a),
+                rtol=0,
+                atol=1e-12 * abs(a) / k,
+            )
+    # one input set as (n_t, n): the same as the first of the batch
+    r1 = simulate(sys1, sched, t, u[0], gravity=False, x0=[0.0], max_step=0.01)
+    assert r1.displacement.shape == (1, 11, 1)
+    np.testing.assert_allclose(
+        r1.displacement[0, :, 0], ramp_closed_form(t, m, c, k, 4.0), rtol=0, atol=1e-12 * 4 / k
+    )
+    # a single output time: nothing to integrate, the static start
+    r0 = simulate(sys1, sched, [0.3], np.array([5.0]))
+    np.testing.assert_allclose(r0.displacement[0, 0], (5.0 - m * G0) / k, rtol=1e-14)
+    np.testing.assert_allclose(r0.ground_forces[0, 0], m * G0 - 5.0, rtol=1e-13)
+
+
+# ----------------------------------------------------------------------------- periodic state
+def test_periodic_state_of_one_mass_is_its_frequency_response():
+    # one support all period: the steady state of m y'' + c y' + k y = F sin(w t) is
+    # Im(F e^{iwt} / (k - m w^2 + i c w)). The exact integrator sees F sin(w t) sampled at
+    # the nodes and interpolated linearly; the fundamental of that interpolant is
+    # sinc^2(f h) times the sine (its images at multiples of 1/h are filtered by the mass,
+    # ~(f h)^2 (w/w_s)^2 ~ 1e-9 relative here), so compare with sinc^2(f h) H(w) F.
+    # Light damping (zeta = 0.02): the Floquet multipliers are 0.08 from 1, so the period
+    # map is well conditioned but far from trivial.
+    m, c, k = 2.0, 1.6, 800.0
+    period, f_amp = 0.5, 30.0
+    w = 2 * np.pi / period
+    sys1 = one_mass(m, c, k)
+    sched = GaitSchedule(np.array([0.0, period]), ("right",), period=period)
+    h = period / 200
+    tau = np.arange(0.0, period, h)
+
+    def force(tt):
+        return (f_amp * np.sin(w * tt))[:, None]
+
+    r = periodic_response(sys1, sched, tau, force, gravity=False)
+    hw = 1.0 / (k - m * w**2 + 1j * c * w)
+    want = (np.sinc(h / period) ** 2 * f_amp * hw * np.exp(1j * w * tau)).imag
+    scale = f_amp * abs(hw)
+    np.testing.assert_allclose(r.displacement[0, :, 0], want, rtol=0, atol=1e-8 * scale)
+    np.testing.assert_allclose(
+        r.velocity[0, :, 0],
+        (1j * w * np.sinc(h / period) ** 2 * f_amp * hw * np.exp(1j * w * tau)).imag,
+        rtol=0,
+        atol=1e-8 * w * scale,
+    )
+    # with gravity the static deflection is added (superposition)
+    rg = periodic_response(sys1, sched, tau, force)
+    np.testing.assert_allclose(
+        rg.displacement[0, :, 0], want - m * G0 / k, rtol=0, atol=1e-8 * scale
+    )
+    # output times in any period map into the first one; repeated phases give equal rows
+    later = np.array([0.1, 0.35, 0.1 + 3 * period, 0.35 + 7 * period])
+    rl = periodic_response(sys1, sched, later, force, gravity=False)
+    np.testing.assert_allclose(rl.t, later)
+    # (the mapped times and the switches are the only nodes: the same as asking for the
+    # two phases directly, and each row at its phase; mod(t, T) moves a time by ~1e-16 s)
+    direct = periodic_response(sys1, sched, later[:2], force, gravity=False)
+    np.testing.assert_allclose(rl.displacement[0, :2], direct.displacement[0], rtol=1e-12)
+    np.testing.assert_allclose(rl.displacement[0, 2:], direct.displacement[0], rtol=1e-12)
+    np.testing.assert_array_equal(rl.support, ["right"] * 4)
+
+
+def test_periodic_rk4_state_equals_its_monodromy_solution():
+    # the RK4 period map of one mass is R(A h)^N (affine part from gravity): the periodic
+    # state z0 = (I - Phi)^-1 r. Computed here from the polynomial, not from the package.
+    m, c, k = 2.0, 1.6, 800.0
+    period = 0.5
+    sys1 = one_mass(m, c, k)
+    sched = GaitSchedule(np.array([0.0, period]), ("right",), period=period)
+    n_steps = 100
+    h = period / n_steps
+    tau = np.arange(n_steps) * h
+    r = periodic_response(sys1, sched, tau, method="rk4")
+    # augmented [y, y', 1] with the constant gravity input
+    a = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, -G0], [0.0, 0.0, 0.0]])
+    step = rk4_polynomial(a * h)
+    phi = np.linalg.matrix_power(step, n_steps)
+    # periodic: z0 = Phi[:2,:2] z0 + Phi[:2, 2]
+    z0 = np.linalg.solve(np.eye(2) - phi[:2, :2], phi[:2, 2])
+    zs = [np.append(z0, 1.0)]
+    for _ in range(n_steps - 1):
+        zs.append(step @ zs[-1])
+    zs = np.array(zs)
+    # RK4 keeps the constant input's fixed point exactly: the static deflection -m g / k
+    np.testing.assert_allclose(zs[:, 0], -m * G0 / k, rtol=1e-12)
+    np.testing.assert_allclose(r.displacement[0, :, 0], zs[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(r.velocity[0, :, 0], zs[:, 1], rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (
+            lambda s: periodic_response(s, GaitSchedule(np.array([0.0, 1.0]), ("right",)), [0.0]),
+            "schedule must be periodic",
+        ),
+        (
+            lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.0], np.zeros((3, 1))),
+            "must be a callable of t or a constant",
+        ),
+        (
+            lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.0], method="x"),
+            "method must be",
+        ),
+        (
+            lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.0], contact="x"),
+            "contact must be one of",
+        ),
+        (
+            lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.2, 0.1]),
+            "strictly increasing",
+        ),
+        (
+            lambda s: periodic_response(
+                s,
+                GaitSchedule(np.array([0.0, 1.0]), ("right",), period=1.0),
+                [0.0],
+                np.array([np.nan]),
+            ),
+            "forces contain NaN",
+        ),
+    ],
+)
+def test_periodic_response_names_the_bad_input(call, match):
+    with pytest.raises(BiodynError, match=match):
+        call(one_mass(2.0, 1.6, 800.0))
+
+
+# ----------------------------------------------------------------------------- true peaks
+def dense_forces(t, supports, u, z0, zero_force, n_sub=200):
+    """Exact ground forces on a grid of n_sub + 1 points per step (both ends of each step in
+    that step's support: the one-sided values at a switch), from scipy's expm of the
+    augmented step matrix; returns (times, forces (m, 2))."""
+    from scipy.linalg import expm
+
+    z = np.array(z0, dtype=float)
+    r = np.zeros(2)
+    ts, fs = [], []
+    for k in range(t.size - 1):
+        s = supports[k]
+        on = np.array(ON[s], dtype=bool)
+        if zero_force and k:
+            land = on & ~np.array(ON[supports[k - 1]], dtype=bool)
+            r[land] = z[:2][land]
+        h = t[k + 1] - t[k]
+        u0 = u[k] + (on * KG * r if zero_force else 0.0)
+        u1 = u[k + 1] + (on * KG * r if zero_force else 0.0)
+        aug = np.zeros((6, 6))
+        aug[:4, :4] = state_matrix(s)
+        aug[2:4, 4] = u0 / M2
+        aug[2:4, 5] = (u1 - u0) / h / M2
+        aug[5, 4] = 1.0
+        e_sub = expm(aug * h / n_sub)
+        w = np.concatenate([z, [1.0, 0.0]])
+        for j in range(n_sub + 1):
+            f = -(KG * w[:2] + CG * w[2:4]) + (KG * r if zero_force else 0.0)
+            ts.append(t[k] + j * h / n_sub)
+            fs.append(on * f)
+            if j < n_sub:
+                w = e_sub @ w
+        z = w[:4]
+    return np.array(ts), np.array(fs)
+
+
+@pytest.mark.parametrize("contact", ["switched", "zero-force"])
+def test_true_peaks_against_a_dense_exact_solution(contact):
+    sys2 = two_leg()
+    u = sampled_forces()
+    x0, v0 = np.array([-0.004, -0.006]), np.array([0.05, -0.08])
+    r = simulate(sys2, walking_schedule(), T_GRID, u, x0=x0, v0=v0, contact=contact, peaks=True)
+    sup = step_supports()
+    for b in range(2):
+        ts, fs = dense_forces(
+            T_GRID, sup, u[b] + sys2.gravity, np.concatenate([x0, v0]), contact == "zero-force"
+        )
+        for o in range(2):
+            peak, when = r.peak_ground_forces[b, o], r.peak_times[b, o]
+            dense_max = fs[:, o].max()
+            # a grid misses a smooth maximum by at most f'' d^2 / 8, d the grid step, and the
+            # grid's second differences are f'' d^2: bound it by their largest (off the jumps
+            # at switches, where a one-sided value is itself a grid point)
+            d2 = np.abs(np.diff(fs[:, o].reshape(-1, 201), 2, axis=1)).max()
+            assert dense_max - 1e-9 <= peak <= dense_max + d2 / 8 + 1e-9, (b, o)
+            # and the peak is where it is reported: the grid points within one grid step d
+            # of that time (both sides of a switch) reach it to d2/8 + one step's change
+            steps = fs[:, o].reshape(-1, 201)
+            slope = np.abs(np.diff(steps, axis=1)).max()
+            near = np.abs(ts - when) <= (T_GRID[1] - T_GRID[0]) / 200 + 1e-12
+            gap = peak - fs[near, o].max()
+            assert -1e-9 <= gap <= d2 / 8 + slope + 1e-9, (b, o)
+    assert np.all((r.peak_times >= T_GRID[0]) & (r.peak_times <= T_GRID[-1]))
