@@ -126,7 +126,7 @@ def rk4_polynomial(x: np.ndarray) -> np.ndarray:
     return i + x + x2 / 2 + x2 @ x / 6 + x2 @ x2 / 24
 
 
-def reference_run(t, supports, u, z0, step_map, refs=None):
+def reference_run(t, supports, u, z0, step_map, refs=None, r0=None):
     """State at every t of ``z' = A_s z + M^-1 u(t)``, u linear between the t, by steps of
     the augmented autonomous system ``[z, 1, s]`` (s = time into the step): ``step_map`` is
     ``scipy.linalg.expm`` (exact solution) or :func:`rk4_polynomial` (what RK4 computes).
@@ -136,7 +136,7 @@ def reference_run(t, supports, u, z0, step_map, refs=None):
 
     z = np.array(z0, dtype=float)
     out = [z.copy()]
-    r = np.zeros(2)
+    r = np.zeros(2) if r0 is None else np.array(r0, dtype=float)
     for k in range(t.size - 1):
         s = supports[k]
         on = np.array(ON[s], dtype=bool)
@@ -189,9 +189,11 @@ def sampled_forces() -> np.ndarray:
     return f
 
 
-def reference_refs(z: np.ndarray, supports: list[str]) -> np.ndarray:
-    """Zero-force references: each foot's position at its last heel strike (0 before)."""
+def reference_refs(z: np.ndarray, supports: list[str], r0=None) -> np.ndarray:
+    """Zero-force references: each foot's position at its last heel strike (r0 before)."""
     r = np.zeros((z.shape[0], 2))
+    if r0 is not None:
+        r[0] = r0
     for k in range(1, z.shape[0]):
         r[k] = r[k - 1]
         if k < len(supports):
@@ -499,8 +501,9 @@ def test_rk4_stability_limit_of_an_overdamped_pole():
     for _ in range(t.size - 1):
         want.append(step @ want[-1])
     want = np.array(want)
-    np.testing.assert_allclose(r.displacement[0, :, 0], want[:, 0], rtol=0, atol=1e-14)
-    np.testing.assert_allclose(r.velocity[0, :, 0], want[:, 1], rtol=0, atol=1e-12)
+    # 286 steps of rounding, ~286 eps |z|: 6e-16 m and 7e-16 m/s (measured 4e-18, 8e-16)
+    np.testing.assert_allclose(r.displacement[0, :, 0], want[:, 0], rtol=0, atol=3e-15)
+    np.testing.assert_allclose(r.velocity[0, :, 0], want[:, 1], rtol=0, atol=1e-14)
     # 0.5 % above it (|R| = 1.03): refused, naming the smallest unstable step, the fastest
     # pole and a step bound within 1 % of the true limit
     steps = np.array([1.005, 1.2, 0.5]) * h_lim
@@ -562,8 +565,8 @@ def test_tiny_steps_use_the_series_of_the_phi_functions():
     # |lambda h| = 20 1/s * 2e-6 s = 4e-5 < 1e-4: the first-order-hold integrals come from
     # the series phi1 = 1 + z/2 + z^2/6, phi2 = 1/2 + z/6 + z^2/24 (truncation z^3/24, 3e-15)
     # rather than from (e^z - 1)/z, which cancels there. The ramp is linear between nodes, so
-    # the result is exact up to rounding: 25,000 steps of ~1e-16 each, below 1e-11 of the
-    # response (a/k * t = 5e-5 m at the end); any wrong series term errs by > 1e-6 of it.
+    # the result is exact up to rounding (measured 1.1e-16 m on a 3.9e-5 m response after
+    # 25,000 steps; bound 1e-15 m); a wrong series term errs by more than 1e-6 of it.
     m, c, k, a = 2.0, 3.0, 800.0, 4.0
     sys1 = one_mass(m, c, k)
     sched = GaitSchedule(np.array([0.0, 1.0]), ("right",))
@@ -572,13 +575,14 @@ def test_tiny_steps_use_the_series_of_the_phi_functions():
         sys1, sched, t, lambda tt: (a * tt)[:, None], gravity=False, x0=[0.0], max_step=2e-6
     )
     want = ramp_closed_form(t, m, c, k, a)
-    np.testing.assert_allclose(r.displacement[0, :, 0], want, rtol=0, atol=1e-11 * a / k * t[-1])
+    np.testing.assert_allclose(r.displacement[0, :, 0], want, rtol=0, atol=1e-15)
 
 
 def test_sampled_forces_are_interpolated_linearly_between_samples():
     # a ramp given by its samples every 0.1 s, integrated with 0.01 s substeps: the nodes
     # between samples get the linear interpolation, so the result is the ramp's exact
-    # response (closed form, rounding only), for each of two input sets of a batch
+    # response (closed form, rounding only: 100 steps of ~eps on a ~5e-3 m response, 1e-16 m;
+    # measured 2e-18 m; bound 1e-15 m), for each of two input sets of a batch
     m, c, k = 2.0, 3.0, 800.0
     sys1 = one_mass(m, c, k)
     sched = GaitSchedule(np.array([0.0, 2.0]), ("right",))
@@ -591,13 +595,13 @@ def test_sampled_forces_are_interpolated_linearly_between_samples():
                 r.displacement[b, :, 0],
                 ramp_closed_form(t, m, c, k, a),
                 rtol=0,
-                atol=1e-12 * abs(a) / k,
+                atol=1e-15,
             )
     # one input set as (n_t, n): the same as the first of the batch
     r1 = simulate(sys1, sched, t, u[0], gravity=False, x0=[0.0], max_step=0.01)
     assert r1.displacement.shape == (1, 11, 1)
     np.testing.assert_allclose(
-        r1.displacement[0, :, 0], ramp_closed_form(t, m, c, k, 4.0), rtol=0, atol=1e-12 * 4 / k
+        r1.displacement[0, :, 0], ramp_closed_form(t, m, c, k, 4.0), rtol=0, atol=1e-15
     )
     # a single output time: nothing to integrate, the static start
     r0 = simulate(sys1, sched, [0.3], np.array([5.0]))
@@ -612,6 +616,8 @@ def test_periodic_state_of_one_mass_is_its_frequency_response():
     # the nodes and interpolated linearly; the fundamental of that interpolant is
     # sinc^2(f h) times the sine (its images at multiples of 1/h are filtered by the mass,
     # ~(f h)^2 (w/w_s)^2 ~ 1e-9 relative here), so compare with sinc^2(f h) H(w) F.
+    # The residual, measured 2e-9 (displacement) and 6e-9 (velocity) of the amplitude, falls
+    # as h^4 like the images (checked at 100, 200, 400 steps per period): bounds 1e-8, 3e-8.
     # Light damping (zeta = 0.02): the Floquet multipliers are 0.08 from 1, so the period
     # map is well conditioned but far from trivial.
     m, c, k = 2.0, 1.6, 800.0
@@ -634,7 +640,7 @@ def test_periodic_state_of_one_mass_is_its_frequency_response():
         r.velocity[0, :, 0],
         (1j * w * np.sinc(h / period) ** 2 * f_amp * hw * np.exp(1j * w * tau)).imag,
         rtol=0,
-        atol=1e-8 * w * scale,
+        atol=3e-8 * w * scale,
     )
     # with gravity the static deflection is added (superposition)
     rg = periodic_response(sys1, sched, tau, force)
@@ -720,14 +726,14 @@ def test_periodic_response_names_the_bad_input(call, match):
 
 
 # ----------------------------------------------------------------------------- true peaks
-def dense_forces(t, supports, u, z0, zero_force, n_sub=200):
+def dense_forces(t, supports, u, z0, zero_force, n_sub=200, r0=None):
     """Exact ground forces on a grid of n_sub + 1 points per step (both ends of each step in
     that step's support: the one-sided values at a switch), from scipy's expm of the
     augmented step matrix; returns (times, forces (m, 2))."""
     from scipy.linalg import expm
 
     z = np.array(z0, dtype=float)
-    r = np.zeros(2)
+    r = np.zeros(2) if r0 is None else np.array(r0, dtype=float)
     ts, fs = [], []
     for k in range(t.size - 1):
         s = supports[k]
@@ -757,6 +763,8 @@ def dense_forces(t, supports, u, z0, zero_force, n_sub=200):
 
 @pytest.mark.parametrize("contact", ["switched", "zero-force"])
 def test_true_peaks_against_a_dense_exact_solution(contact):
+    # (this found a bug: a force still rising after a touchdown jump peaks inside the step
+    # after the switch, which was never refined; the jump value was reported instead)
     sys2 = two_leg()
     u = sampled_forces()
     x0, v0 = np.array([-0.004, -0.006]), np.array([0.05, -0.08])
@@ -782,3 +790,157 @@ def test_true_peaks_against_a_dense_exact_solution(contact):
             gap = peak - fs[near, o].max()
             assert -1e-9 <= gap <= d2 / 8 + slope + 1e-9, (b, o)
     assert np.all((r.peak_times >= T_GRID[0]) & (r.peak_times <= T_GRID[-1]))
+
+
+def periodic_push(tt):
+    """A force periodic in 0.9 s on each mass (N), two input sets."""
+    w = 2 * np.pi / 0.9
+    f = np.zeros((2, tt.size, 2))
+    f[0, :, 0] = 40.0 * np.sin(w * tt)
+    f[0, :, 1] = 25.0 * np.cos(2 * w * tt)
+    f[1, :, 0] = -30.0 + 20.0 * np.cos(w * tt)
+    return f
+
+
+def check_peaks(r, b, ts, fs):
+    """peak_ground_forces[b] against a dense exact solution (see the test above)."""
+    for o in range(2):
+        peak = r.peak_ground_forces[b, o]
+        d2 = np.abs(np.diff(fs[:, o].reshape(-1, 201), 2, axis=1)).max()
+        assert fs[:, o].max() - 1e-9 <= peak <= fs[:, o].max() + d2 / 8 + 1e-9, (b, o)
+
+
+@pytest.mark.parametrize("contact", ["switched", "zero-force"])
+def test_periodic_state_repeats_under_the_exact_step_maps(contact):
+    # From the periodic state the package returns at t = 0 (positions, velocities and, for
+    # zero-force, the feet's references), one period of scipy's expm steps comes back to the
+    # same state -- for zero-force shifted in height by the reported drift (positions and
+    # references together, the neutral mode) -- and passes through every returned output.
+    sys2 = two_leg()
+    sched = GaitSchedule(walking_schedule().boundaries, walking_schedule().supports, period=0.9)
+    tau = T_GRID[:-1]
+    r = periodic_response(sys2, sched, tau, periodic_push, contact=contact, peaks=True)
+    fast = None if contact == "zero-force" else periodic_response(sys2, sched, tau, periodic_push)
+    sup = step_supports()
+    u = periodic_push(T_GRID) + sys2.gravity
+    from scipy.linalg import expm
+
+    zf = contact == "zero-force"
+    for b in range(2):
+        z0 = np.concatenate([r.displacement[b, 0], r.velocity[b, 0]])
+        r0 = r.reference[b, 0] if zf else None
+        ref = reference_run(T_GRID, sup, u[b], z0, expm, refs=zf or None, r0=r0)
+        drift = r.drift_per_period[b] if zf else 0.0
+        # after one period: the start again (plus the drift in height); rounding only, the
+        # period map's solve has cond ~1e2 (1e-12 of the state bounds it with margin)
+        want_end = z0 + np.array([drift, drift, 0.0, 0.0])
+        np.testing.assert_allclose(ref[-1], want_end, rtol=0, atol=1e-12 * np.abs(z0).max())
+        np.testing.assert_allclose(
+            r.displacement[b], ref[:-1, :2], rtol=0, atol=1e-12 * np.abs(ref[:, :2]).max()
+        )
+        np.testing.assert_allclose(
+            r.velocity[b], ref[:-1, 2:], rtol=0, atol=1e-12 * np.abs(ref[:, 2:]).max()
+        )
+        if zf:
+            rr = reference_refs(ref, sup, r0)
+            np.testing.assert_allclose(
+                r.reference[b], rr[:-1], rtol=0, atol=1e-12 * np.abs(rr).max()
+            )
+            gf = forces_by_hand(ref, sup, rr)
+            # the walking schedule has no foot on the ground all period: a neutral height
+            assert abs(drift) > 0
+        else:
+            gf = forces_by_hand(ref, sup)
+            np.testing.assert_allclose(
+                r.ground_forces, fast.ground_forces, rtol=0, atol=1e-12 * np.abs(gf).max()
+            )
+            assert r.drift_per_period is None
+        np.testing.assert_allclose(
+            r.ground_forces[b], gf[:-1], rtol=0, atol=1e-12 * np.abs(gf).max()
+        )
+        ts, fs = dense_forces(T_GRID, sup, u[b], z0, zf, r0=r0)
+        check_peaks(r, b, ts, fs)
+
+
+# ----------------------------------------------------------------------------- contact laws
+def two_leg_with(output=None, supports=None) -> SwitchedSystem:
+    s = two_leg()
+    out = dict(s.output) if output is None else output
+    keep = tuple(ON) if supports is None else supports
+    return SwitchedSystem(
+        mass=s.mass,
+        damping={k: s.damping[k] for k in keep},
+        stiffness={k: s.stiffness[k] for k in keep},
+        gravity=s.gravity,
+        output={k: out[k] for k in keep},
+        coordinates=s.coordinates,
+        outputs=s.outputs,
+    )
+
+
+def test_contact_laws_read_each_foot_from_the_output_rows():
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("double",))
+    base = two_leg().output
+    bad_k = dict(base, double=base["double"] * np.array([[-1.0], [1.0]]))  # T1 pulls
+    with pytest.raises(BiodynError, match="'T1' has ground stiffness -8000 N/m and damping"):
+        simulate(two_leg_with(bad_k), sched, [0.0, 0.1], contact="zero-force")
+    bad_c = dict(base, double=base["double"].copy())
+    bad_c["double"][1, 3] = 20.0  # a negative dashpot under foot 2
+    with pytest.raises(BiodynError, match="a contact needs k > 0 and c >= 0"):
+        simulate(two_leg_with(bad_c), sched, [0.0, 0.1], contact="zero-force")
+    other = dict(base, right=base["right"] * 2.0)  # T1 twice as stiff in right support
+    with pytest.raises(BiodynError, match="'T1' acts on different coordinates or with different"):
+        simulate(two_leg_with(other), sched, [0.0, 0.1], contact="zero-force")
+    mixed = dict(base, double=base["double"].copy())
+    mixed["double"][0, 3] = -1.0  # T1's damping on the other mass's velocity
+    with pytest.raises(BiodynError, match="'T1' is not the force of one ground element"):
+        simulate(two_leg_with(mixed), sched, [0.0, 0.1], contact="zero-force")
+
+
+def test_unilateral_lift_off_at_the_start_then_one_leg_then_flight():
+    # mass 1 thrown up at 1.5 m/s from the static double-support state: its foot leaves at
+    # t = 0 (its force k (0 - y) - c y' is negative at once); until the next event the pair
+    # moves exactly as in left support with zero-force contact (the other foot keeps its
+    # reference 0). Then mass 2 is pulled off the ground too: in flight the centre of mass
+    # falls freely (momentum balance, no ground force), until a foot lands again.
+    sys2 = two_leg()
+    x_st = static_equilibrium(sys2, "double")
+    v0 = np.array([1.5, 0.0])
+    t = np.linspace(0.0, 0.4, 401)
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("double",))
+    un = simulate(sys2, sched, t, x0=x_st, v0=v0, contact="unilateral")
+    ev = un.contact_events
+    assert ev[0] == (0.0, "T1", "lift-off")
+    (t1, o1, k1), (t2, _, k2) = ev[1], ev[2]
+    assert (o1, k1, k2) == ("T2", "lift-off", "contact") and 0.0 < t1 < t2 < 0.4
+    left = simulate(
+        sys2,
+        GaitSchedule(np.array([0.0, 1.0]), ("left",)),
+        t,
+        x0=x_st,
+        v0=v0,
+        contact="zero-force",
+    )
+    first = t < t1
+    # the same linear motion through two codes (exact steps each): rounding only
+    np.testing.assert_allclose(
+        un.displacement[0, first], left.displacement[0, first], rtol=0, atol=1e-12
+    )
+    np.testing.assert_allclose(
+        un.ground_forces[0, first], left.ground_forces[0, first], rtol=0, atol=1e-8
+    )
+    assert np.all(un.ground_forces[0, first, 0] == 0.0) and set(un.support[first]) == {"left"}
+    # the zero-force law would pull foot 2 down after t1; the unilateral one lets it go
+    assert left.ground_forces[0, (t > t1 + 0.002) & (t < t2), 1].min() < 0.0
+    fly = (t > t1) & (t < t2)
+    assert set(un.support[fly]) == {"flight"} and np.all(un.ground_forces[0, fly] == 0.0)
+    p = un.velocity[0, fly] @ M2  # momentum, N s
+    # dp/dt = -(m1 + m2) g exactly in flight; differencing p (~4 N s) over 1 ms leaves
+    # rounding of ~2 eps |p| / dt = 2e-12 N against 49 N (4e-14, measured 3e-14)
+    slope = np.diff(p) / np.diff(t[fly])
+    np.testing.assert_allclose(slope, -M2.sum() * G0, rtol=5e-13)
+    assert un.ground_forces[0].min() >= 0.0
+    # a missing support configuration for the feet on the ground is named
+    no_left = two_leg_with(supports=("double", "right", "flight"))
+    with pytest.raises(BiodynError, match="no support configuration has exactly the feet"):
+        simulate(no_left, sched, t, x0=x_st, v0=v0, contact="unilateral")
