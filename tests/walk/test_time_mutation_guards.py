@@ -76,7 +76,7 @@ def test_table_columns_and_csv_round_trip(tmp_path):
         [float(row[1]) for row in rows0[1:]], r.ground_forces[0, :, 0], rtol=5e-9
     )
     # a folder is no file name; the error names the option
-    with pytest.raises(OutputError, match="time series"):
+    with pytest.raises(OutputError, match=r"^time series /.* is a directory"):
         r.to_csv(tmp_path)
 
 
@@ -169,13 +169,17 @@ PHASES = [
 ]
 
 
-def walking_schedule() -> GaitSchedule:
-    bounds = [T_GRID[i] for i, _, _ in PHASES] + [T_GRID[PHASES[-1][1]]]
-    return GaitSchedule(np.array(bounds), tuple(s for _, _, s in PHASES))
+# right foot on the ground all the time, the left one landing at the period's wrap
+PHASES_RIGHT_ALWAYS = [(0, 40, "double"), (40, 90, "right")]
 
 
-def step_supports() -> list[str]:
-    return [s for i0, i1, s in PHASES for _ in range(i0, i1)]
+def walking_schedule(phases=PHASES, period=None) -> GaitSchedule:
+    bounds = [T_GRID[i] for i, _, _ in phases] + [T_GRID[phases[-1][1]]]
+    return GaitSchedule(np.array(bounds), tuple(s for _, _, s in phases), period=period)
+
+
+def step_supports(phases=PHASES) -> list[str]:
+    return [s for i0, i1, s in phases for _ in range(i0, i1)]
 
 
 def sampled_forces() -> np.ndarray:
@@ -353,13 +357,22 @@ def test_from_model_parameters_supports_and_ground_forces():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"mass_scale": 0.0}, "mass_scale must be a positive number"),
-        ({"mass_scale": -1.0}, "mass_scale must be a positive number"),
+        ({"mass_scale": 0.0}, r"^mass_scale must be a positive number; got 0.0$"),
+        ({"mass_scale": -1.0}, r"^mass_scale must be a positive number; got -1.0$"),
         ({"mass_scale": float("nan")}, "mass_scale must be a positive number"),
-        ({"supports": ()}, "has no support configurations"),
-        ({"ground_forces": {}}, "names no ground-force elements"),
-        ({"ground_forces": {"T1": "right_heel"}}, "names unknown element 'right_heel'"),
-        ({"params": np.ones((2, 20))}, "one parameter set"),
+        ({"supports": ()}, r"^model walk7 has no support configurations$"),
+        (
+            {"ground_forces": {}},
+            r"^model walk7 names no ground-force elements; pass ground_forces$",
+        ),
+        (
+            {"ground_forces": {"T1": "right_heel"}},
+            r"^ground force 'T1' names unknown element 'right_heel'$",
+        ),
+        (
+            {"params": np.ones((2, 20))},
+            r"^from_model takes one parameter set, shape \(n_params,\)$",
+        ),
     ],
 )
 def test_from_model_rejects_bad_input(kwargs, match):
@@ -425,18 +438,26 @@ def test_static_start_under_a_constant_force_carries_weight_minus_force():
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"x0": "rest"}, "x0 must be 'static' or an array"),
-        ({"x0": [0.0, 0.0, 0.0]}, r"x0 has shape \(3,\); expected \(2,\)"),
-        ({"v0": [0.0]}, r"v0 has shape \(1,\); expected \(2,\)"),
-        ({"forces": lambda tt: np.zeros((tt.size, 3))}, r"forces\(t\) returned shape"),
-        ({"forces": np.full(2, np.nan)}, "forces contain NaN or infinite values"),
-        ({"forces": np.zeros((4, 2))}, "forces has shape"),
-        ({"forces": np.zeros((1, 1, 11, 2))}, "forces has shape"),
-        ({"t": [[0.0, 1.0]]}, "must be a non-empty 1-D array of times"),
-        ({"t": []}, "must be a non-empty 1-D array of times"),
-        ({"t": [0.0, 0.1, 0.1]}, "must be strictly increasing"),
-        ({"t": [0.0, np.inf]}, "contains NaN or infinite values"),
-        ({"max_step": 0.0}, "max_step must be positive"),
+        ({"x0": "rest"}, r"^x0 must be 'static' or an array; got 'rest'$"),
+        ({"x0": [0.0, 0.0, 0.0]}, r"^x0 has shape \(3,\); expected \(2,\)$"),
+        ({"v0": [0.0]}, r"^v0 has shape \(1,\); expected \(2,\)$"),
+        (
+            {"forces": lambda tt: np.zeros((tt.size, 3))},
+            r"^forces\(t\) returned shape \(1, 11, 3\); expected \(len\(t\), 2\) or "
+            r"\(n_batch, len\(t\), 2\)$",
+        ),
+        ({"forces": np.full(2, np.nan)}, r"^forces contain NaN or infinite values; give finite"),
+        (
+            {"forces": np.zeros((4, 2))},
+            r"^forces has shape \(4, 2\); expected \(2,\), \(len\(t\), 2\) or "
+            r"\(n_batch, len\(t\), 2\), or a callable of t$",
+        ),
+        ({"forces": np.zeros((1, 1, 11, 2))}, r"^forces has shape \(1, 1, 11, 2\); expected"),
+        ({"t": [[0.0, 1.0]]}, r"^t must be a non-empty 1-D array of times; got shape \(1, 2\)$"),
+        ({"t": []}, r"^t must be a non-empty 1-D array of times; got shape \(0,\)$"),
+        ({"t": [0.0, 0.1, 0.1]}, r"^t must be strictly increasing; sort the times$"),
+        ({"t": [0.0, np.inf]}, r"^t contains NaN or infinite values; give finite times$"),
+        ({"max_step": 0.0}, r"^max_step must be positive; got 0.0$"),
     ],
 )
 def test_simulate_names_the_bad_input(kwargs, match):
@@ -691,23 +712,23 @@ def test_periodic_rk4_state_equals_its_monodromy_solution():
     [
         (
             lambda s: periodic_response(s, GaitSchedule(np.array([0.0, 1.0]), ("right",)), [0.0]),
-            "schedule must be periodic",
+            r"^schedule must be periodic \(built with a period\) for a steady state$",
         ),
         (
             lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.0], np.zeros((3, 1))),
-            "must be a callable of t or a constant",
+            r"^forces for periodic_response must be a callable of t or a constant \(n,\) vector$",
         ),
         (
             lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.0], method="x"),
-            "method must be",
+            r"^method must be 'exact' or 'rk4'; got 'x'$",
         ),
         (
             lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.0], contact="x"),
-            "contact must be one of",
+            r"^contact must be one of 'switched', 'zero-force', 'unilateral'; got 'x'$",
         ),
         (
             lambda s: periodic_response(s, GaitSchedule.half_period(1.0), [0.2, 0.1]),
-            "strictly increasing",
+            r"^t must be strictly increasing; sort the times$",
         ),
         (
             lambda s: periodic_response(
@@ -716,7 +737,7 @@ def test_periodic_rk4_state_equals_its_monodromy_solution():
                 [0.0],
                 np.array([np.nan]),
             ),
-            "forces contain NaN",
+            r"^forces contain NaN or infinite values; give finite forces$",
         ),
     ],
 )
@@ -810,18 +831,27 @@ def check_peaks(r, b, ts, fs):
         assert fs[:, o].max() - 1e-9 <= peak <= fs[:, o].max() + d2 / 8 + 1e-9, (b, o)
 
 
-@pytest.mark.parametrize("contact", ["switched", "zero-force"])
-def test_periodic_state_repeats_under_the_exact_step_maps(contact):
+@pytest.mark.parametrize(
+    "contact, phases",
+    [
+        ("switched", PHASES),
+        ("zero-force", PHASES),  # both feet land: a neutral height, a drift per period
+        ("zero-force", PHASES_RIGHT_ALWAYS),  # a foot always down: no drift
+    ],
+)
+def test_periodic_state_repeats_under_the_exact_step_maps(contact, phases):
     # From the periodic state the package returns at t = 0 (positions, velocities and, for
     # zero-force, the feet's references), one period of scipy's expm steps comes back to the
     # same state -- for zero-force shifted in height by the reported drift (positions and
     # references together, the neutral mode) -- and passes through every returned output.
     sys2 = two_leg()
-    sched = GaitSchedule(walking_schedule().boundaries, walking_schedule().supports, period=0.9)
+    sched = walking_schedule(phases, period=0.9)
     tau = T_GRID[:-1]
     r = periodic_response(sys2, sched, tau, periodic_push, contact=contact, peaks=True)
     fast = None if contact == "zero-force" else periodic_response(sys2, sched, tau, periodic_push)
-    sup = step_supports()
+    np.testing.assert_array_equal(r.t, tau)
+    assert (r.method, r.contact) == ("exact", contact)
+    sup = step_supports(phases)
     u = periodic_push(T_GRID) + sys2.gravity
     from scipy.linalg import expm
 
@@ -830,7 +860,8 @@ def test_periodic_state_repeats_under_the_exact_step_maps(contact):
         z0 = np.concatenate([r.displacement[b, 0], r.velocity[b, 0]])
         r0 = r.reference[b, 0] if zf else None
         ref = reference_run(T_GRID, sup, u[b], z0, expm, refs=zf or None, r0=r0)
-        drift = r.drift_per_period[b] if zf else 0.0
+        drifts = phases is PHASES and zf
+        drift = r.drift_per_period[b] if drifts else 0.0
         # after one period: the start again (plus the drift in height); rounding only, the
         # period map's solve has cond ~1e2 (1e-12 of the state bounds it with margin)
         want_end = z0 + np.array([drift, drift, 0.0, 0.0])
@@ -847,8 +878,13 @@ def test_periodic_state_repeats_under_the_exact_step_maps(contact):
                 r.reference[b], rr[:-1], rtol=0, atol=1e-12 * np.abs(rr).max()
             )
             gf = forces_by_hand(ref, sup, rr)
-            # the walking schedule has no foot on the ground all period: a neutral height
-            assert abs(drift) > 0
+            # no foot on the ground all period: a neutral height, and a drift (here sinking
+            # by 28 and 68 mm per period); a foot always down keeps the height, reference 0
+            if drifts:
+                assert abs(drift) > 1e-5
+            else:
+                assert r.drift_per_period is None
+                np.testing.assert_array_equal(r.reference[b, :, 0], 0.0)
         else:
             gf = forces_by_hand(ref, sup)
             np.testing.assert_allclose(
@@ -944,3 +980,151 @@ def test_unilateral_lift_off_at_the_start_then_one_leg_then_flight():
     no_left = two_leg_with(supports=("double", "right", "flight"))
     with pytest.raises(BiodynError, match="no support configuration has exactly the feet"):
         simulate(no_left, sched, t, x0=x_st, v0=v0, contact="unilateral")
+
+
+# ----------------------------------------------------------------------------- construction, plot
+@pytest.mark.parametrize(
+    "change, match",
+    [
+        ({"mass": np.ones((2, 3))}, r"^mass must be square; got shape \(2, 3\)$"),
+        ({"coordinates": ("a",)}, r"^coordinates has 1 names; expected 2$"),
+        (
+            {"damping": {"right": np.eye(3)}},
+            r"^damping\['right'\] has shape \(3, 3\); expected \(2, 2\)$",
+        ),
+        (
+            {"stiffness": {"left": np.eye(1)}},
+            r"^stiffness\['left'\] has shape \(1, 1\); expected \(2, 2\)$",
+        ),
+        (
+            {"output": {"right": np.zeros((2, 3))}},
+            r"^output\['right'\] has shape \(2, 3\); expected \(2, 4\)$",
+        ),
+        (
+            {"output": {"right": np.zeros((1, 4))}},
+            r"^output\['right'\] has shape \(1, 4\); expected \(2, 4\)$",
+        ),
+        ({"gravity": np.zeros(3)}, r"^gravity has shape \(3,\); expected \(2,\)$"),
+    ],
+)
+def test_switched_system_names_each_inconsistent_shape(change, match):
+    s = two_leg()
+    args = {
+        "mass": s.mass,
+        "damping": s.damping,
+        "stiffness": s.stiffness,
+        "gravity": s.gravity,
+        "output": s.output,
+        "coordinates": s.coordinates,
+        "outputs": s.outputs,
+    }
+    with pytest.raises(BiodynError, match=match):
+        SwitchedSystem(**{**args, **change})
+
+
+def test_state_matrices_by_hand_and_unknown_support():
+    s = two_leg()
+    for sup in ON:
+        a, b = s.state_matrices(sup)
+        np.testing.assert_allclose(a, state_matrix(sup), rtol=1e-15, atol=0)
+        np.testing.assert_allclose(b, np.vstack([np.zeros((2, 2)), np.diag(1 / M2)]), rtol=1e-15)
+    assert s.n == 2 and s.total_weight == pytest.approx(M2.sum() * G0, rel=1e-15)
+    with pytest.raises(
+        BiodynError,
+        match=r"^support 'hop' has no matrices in this system; "
+        r"available: double, right, left, flight$",
+    ):
+        s.state_matrices("hop")
+
+
+def test_plot_draws_the_asked_batch_on_the_given_axes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    r = _response_by_hand()
+    fig, ax = plt.subplots()
+    out = r.plot(ax=ax, batch=1)
+    assert out is fig and ax in fig.axes and len(fig.axes) == 1
+    lines = ax.get_lines()
+    np.testing.assert_array_equal(lines[0].get_ydata(), r.ground_forces[1, :, 0])
+    np.testing.assert_array_equal(lines[1].get_ydata(), r.ground_forces[1, :, 1])
+    np.testing.assert_allclose(lines[2].get_ydata(), r.ground_forces[1].sum(axis=1))
+    np.testing.assert_array_equal(lines[0].get_xdata(), r.t)
+    plt.close(fig)
+    fig0 = r.plot()  # default: batch 0 on new axes
+    np.testing.assert_array_equal(fig0.axes[0].get_lines()[0].get_ydata(), r.ground_forces[0, :, 0])
+    plt.close(fig0)
+
+
+def test_periodic_schedule_starting_later_is_the_same_state_shifted():
+    # a schedule and force shifted by 0.3 s give the same steady state 0.3 s later; the
+    # output times are mapped into [start, start + period)
+    sys2 = two_leg()
+    base = walking_schedule(period=0.9)
+    shifted = GaitSchedule(base.boundaries + 0.3, base.supports, period=0.9)
+    tau = T_GRID[:-1] + 0.005  # off the switches (a time at a switch could round across it)
+    a = periodic_response(sys2, base, tau, periodic_push)
+    b = periodic_response(sys2, shifted, tau + 0.3, lambda tt: periodic_push(tt - 0.3))
+    # the same steps on shifted times (0.3 s added, ~1e-16 s rounding): rounding only
+    np.testing.assert_allclose(b.ground_forces, a.ground_forces, rtol=0, atol=1e-9)
+    # times before the start map forward by whole periods
+    c = periodic_response(sys2, shifted, tau + 0.3 - 1.8, lambda tt: periodic_push(tt - 0.3))
+    np.testing.assert_allclose(c.ground_forces, a.ground_forces, rtol=0, atol=1e-9)
+
+
+def test_periodic_substeps_of_max_step_refine_the_input_not_the_outputs():
+    # coarse outputs (every 0.05 s) with 2.5 ms substeps: the same numbers as outputs every
+    # 2.5 ms (the nodes are the same), and not those of 0.05 s steps alone (the force is
+    # interpolated over 0.05 s there: sinc^2 errs by ~1 % at 2 Hz)
+    m, c, k = 2.0, 1.6, 800.0
+    sys1 = one_mass(m, c, k)
+    sched = GaitSchedule(np.array([0.0, 0.5]), ("right",), period=0.5)
+    fine = np.arange(0.0, 0.5, 0.0025)
+
+    def force(tt):
+        return (30.0 * np.sin(4 * np.pi * tt))[:, None]
+
+    a = periodic_response(sys1, sched, fine, force)
+    b = periodic_response(sys1, sched, fine[::20], force, max_step=0.0025)
+    coarse = periodic_response(sys1, sched, fine[::20], force)
+    np.testing.assert_allclose(b.displacement[0], a.displacement[0, ::20], rtol=0, atol=1e-15)
+    assert (
+        np.abs(coarse.displacement[0] - b.displacement[0]).max()
+        > 1e-3 * np.abs(b.displacement[0]).max()
+    )
+
+
+def test_periodic_response_without_a_unique_state_says_why():
+    # a free body in every phase: a Floquet multiplier of 1 (both code paths)
+    free = GaitSchedule(np.array([0.0, 1.0]), ("flight",), period=1.0)
+    msg = (
+        r"^the period map has an eigenvalue near 1 \(no unique periodic steady state; "
+        r"is a phase without ground contact making the body free\?\)$"
+    )
+    for kw in ({}, {"peaks": True}):
+        with pytest.raises(UnstableModelError, match=msg):
+            periodic_response(two_leg(), free, np.linspace(0.0, 0.9, 10), **kw)
+    # zero-force with a foot always down uses the same test
+    right = GaitSchedule(np.array([0.0, 1.0]), ("right",), period=1.0)
+    ok = periodic_response(two_leg(), right, [0.0, 0.5], contact="zero-force")
+    assert ok.drift_per_period is None
+    # zero-force, two uncoupled masses landing in turn: each has its own free height, two
+    # neutral modes
+    s = two_leg()
+    loose = SwitchedSystem(
+        mass=s.mass,
+        damping={k: np.diag(np.diag(s.damping[k]) - C12) for k in ON},
+        stiffness={k: np.diag(np.diag(s.stiffness[k]) - K12) for k in ON},
+        gravity=s.gravity,
+        output=s.output,
+        coordinates=s.coordinates,
+        outputs=s.outputs,
+    )
+    with pytest.raises(
+        UnstableModelError,
+        match=r"^the period map of the zero-force contact has more than the one neutral mode "
+        r"\(the height\); no unique periodic steady state$",
+    ):
+        periodic_response(loose, walking_schedule(period=0.9), T_GRID[:-1], contact="zero-force")
