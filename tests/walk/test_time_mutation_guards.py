@@ -933,18 +933,25 @@ def test_contact_laws_read_each_foot_from_the_output_rows():
         simulate(two_leg_with(mixed), sched, [0.0, 0.1], contact="zero-force")
 
 
-def test_unilateral_lift_off_at_the_start_then_one_leg_then_flight():
+@pytest.mark.parametrize("pushed", [False, True])
+def test_unilateral_lift_off_at_the_start_then_one_leg_then_flight(pushed):
     # mass 1 thrown up at 1.5 m/s from the static double-support state: its foot leaves at
     # t = 0 (its force k (0 - y) - c y' is negative at once); until the next event the pair
     # moves exactly as in left support with zero-force contact (the other foot keeps its
-    # reference 0). Then mass 2 is pulled off the ground too: in flight the centre of mass
-    # falls freely (momentum balance, no ground force), until a foot lands again.
+    # reference 0). Then mass 2 is pulled off the ground too: in flight the momentum
+    # changes only by gravity and the applied forces, until a foot lands again. With
+    # `pushed`, sampled forces vary within each step (the events are then located on a
+    # linearly varying input).
     sys2 = two_leg()
     x_st = static_equilibrium(sys2, "double")
     v0 = np.array([1.5, 0.0])
     t = np.linspace(0.0, 0.4, 401)
+    f = np.zeros((t.size, 2))
+    if pushed:
+        f[:, 0] = 25.0 * np.sin(2 * np.pi * 4 * t)
+        f[:, 1] = -10.0 + 15.0 * np.cos(2 * np.pi * 6 * t)
     sched = GaitSchedule(np.array([0.0, 1.0]), ("double",))
-    un = simulate(sys2, sched, t, x0=x_st, v0=v0, contact="unilateral")
+    un = simulate(sys2, sched, t, f, x0=x_st, v0=v0, contact="unilateral")
     ev = un.contact_events
     assert ev[0] == (0.0, "T1", "lift-off")
     (t1, o1, k1), (t2, _, k2) = ev[1], ev[2]
@@ -953,6 +960,7 @@ def test_unilateral_lift_off_at_the_start_then_one_leg_then_flight():
         sys2,
         GaitSchedule(np.array([0.0, 1.0]), ("left",)),
         t,
+        f,
         x0=x_st,
         v0=v0,
         contact="zero-force",
@@ -971,14 +979,21 @@ def test_unilateral_lift_off_at_the_start_then_one_leg_then_flight():
     fly = (t > t1) & (t < t2)
     assert set(un.support[fly]) == {"flight"} and np.all(un.ground_forces[0, fly] == 0.0)
     p = un.velocity[0, fly] @ M2  # momentum, N s
-    # dp/dt = -(m1 + m2) g exactly in flight; differencing p (~4 N s) over 1 ms leaves
-    # rounding of ~2 eps |p| / dt = 2e-12 N against 49 N (4e-14, measured 3e-14)
+    # dp/dt = sum f - (m1 + m2) g in flight, f linear between samples: over each 1 ms
+    # interval the mean of its ends. Differencing p (~4 N s) over 1 ms leaves rounding of
+    # ~2 eps |p| / dt = 2e-12 N against ~50 N (4e-14, measured 3e-14)
     slope = np.diff(p) / np.diff(t[fly])
-    np.testing.assert_allclose(slope, -M2.sum() * G0, rtol=5e-13)
+    ftot = f[fly].sum(axis=1)
+    want = 0.5 * (ftot[1:] + ftot[:-1]) - M2.sum() * G0
+    np.testing.assert_allclose(slope, want, rtol=5e-13)
     assert un.ground_forces[0].min() >= 0.0
     # a missing support configuration for the feet on the ground is named
     no_left = two_leg_with(supports=("double", "right", "flight"))
-    with pytest.raises(BiodynError, match="no support configuration has exactly the feet"):
+    with pytest.raises(
+        BiodynError,
+        match=r"^no support configuration has exactly the feet \(False, True\) on the ground; "
+        r"the unilateral contact needs every combination \(double, right, left, flight\)$",
+    ):
         simulate(no_left, sched, t, x0=x_st, v0=v0, contact="unilateral")
 
 
