@@ -1143,3 +1143,76 @@ def test_periodic_response_without_a_unique_state_says_why():
         r"\(the height\); no unique periodic steady state$",
     ):
         periodic_response(loose, walking_schedule(period=0.9), T_GRID[:-1], contact="zero-force")
+
+
+@pytest.mark.parametrize("landing", [False, True])
+def test_unilateral_lift_off_under_a_ramp_force_matches_closed_form(landing):
+    # one mass on its ground element is lifted by an upward force a t. Standing (static,
+    # reference 0) from t = 0, or (`landing`) dropped from 5 cm to land at t_l = 0.02 s
+    # (heel strike: the reference is the foot's position then, not 0). In contact the
+    # compression d = r - y obeys m d'' + c d' + k d = m g - a t (closed form below); the
+    # foot leaves when k d + c d' falls through 0 (brentq on the closed form; the
+    # integrator locates it inside a 1 ms step on a linearly varying input), and then the
+    # mass flies with m y'' = a t - m g (velocity by integrating that).
+    from scipy.optimize import brentq
+
+    m, c, k, a = 2.0, 30.0, 8000.0, 400.0
+    stand = one_mass(m, c, k)
+    sys1 = SwitchedSystem(
+        mass=stand.mass,
+        damping={**stand.damping, "flight": np.zeros((1, 1))},
+        stiffness={**stand.stiffness, "flight": np.zeros((1, 1))},
+        gravity=stand.gravity,
+        output={**stand.output, "flight": np.zeros((1, 2))},
+        coordinates=("y",),
+        outputs=("T1",),
+    )
+    t = np.linspace(0.0, 0.1, 101)
+    if landing:
+        t_l, y0 = 0.02, 0.05
+        sched = GaitSchedule(np.array([0.0, t_l, 1.0]), ("flight", "right"))
+        r = simulate(sys1, sched, t, (a * t)[:, None], x0=[y0], contact="unilateral")
+        # free fall under gravity and a t until t_l: v = a t^2 / 2m - g t
+        y_l = y0 + a * t_l**3 / (6 * m) - G0 * t_l**2 / 2
+        d_0, v_0 = 0.0, -(a * t_l**2 / (2 * m) - G0 * t_l)  # compression rate = -y'
+        np.testing.assert_allclose(r.reference[0, t >= t_l, 0], y_l, rtol=1e-12)
+    else:
+        t_l, d_0, v_0 = 0.0, m * G0 / k, 0.0
+        sched = GaitSchedule(np.array([0.0, 1.0]), ("right",))
+        r = simulate(sys1, sched, t, (a * t)[:, None], contact="unilateral")
+
+    wn, z = np.sqrt(k / m), c / (2 * np.sqrt(k * m))
+    wd, s = wn * np.sqrt(1 - z**2), z * wn
+
+    def force(tt):
+        # particular d_p = (m g - a t)/k + a c/k^2; homogeneous part from d(t_l), d'(t_l)
+        tau = tt - t_l
+        h0 = d_0 - ((m * G0 - a * t_l) / k + a * c / k**2)
+        v_h0 = v_0 + a / k
+        e = np.exp(-s * tau)
+        b = (v_h0 + s * h0) / wd
+        dh = e * (h0 * np.cos(wd * tau) + b * np.sin(wd * tau))
+        vh = e * ((b * wd - s * h0) * np.cos(wd * tau) - (h0 * wd + s * b) * np.sin(wd * tau))
+        d = (m * G0 - a * tt) / k + a * c / k**2 + dh
+        return k * d + c * (-a / k + vh), -(-a / k + vh)
+
+    grid = np.linspace(t_l + 1e-6, 0.1, 10001)
+    i = np.argmax(force(grid)[0] < 0)
+    t_lo = brentq(lambda tt: force(tt)[0], grid[i - 1], grid[i], xtol=1e-14)
+    events = r.contact_events
+    assert events[0][1:] == ("T1", "lift-off")
+    # brentq to 1e-12 s on the exact propagation; the 1e-9 W event threshold shifts it by
+    # tol / |dF/dt| ~ 2e-8 N / 400 N/s = 5e-11 s
+    assert events[0][0] == pytest.approx(t_lo, abs=1e-9)
+    t_next = events[1][0] if len(events) > 1 else np.inf
+    v_lo = force(t_lo)[1]
+    after = (t > t_lo) & (t < t_next)
+    assert after.sum() >= 5
+    v_fly = v_lo + a / (2 * m) * (t[after] ** 2 - t_lo**2) - G0 * (t[after] - t_lo)
+    # exact steps after an event located to ~1e-10 s (velocity error ~ g * 1e-10): rounding
+    np.testing.assert_allclose(r.velocity[0, after, 0], v_fly, rtol=0, atol=1e-10)
+    assert np.all(r.ground_forces[0, after, 0] == 0.0)
+    before = (t >= t_l) & (t < t_lo)
+    np.testing.assert_allclose(
+        r.ground_forces[0, before, 0], force(t[before])[0], rtol=0, atol=1e-9 * m * G0
+    )
