@@ -653,6 +653,12 @@ def test_periodic_state_of_one_mass_is_its_frequency_response():
         return (f_amp * np.sin(w * tt))[:, None]
 
     r = periodic_response(sys1, sched, tau, force, gravity=False)
+    assert (r.method, r.contact, r.peak_ground_forces, r.reference) == (
+        "exact",
+        "switched",
+        None,
+        None,
+    )
     hw = 1.0 / (k - m * w**2 + 1j * c * w)
     want = (np.sinc(h / period) ** 2 * f_amp * hw * np.exp(1j * w * tau)).imag
     scale = f_amp * abs(hw)
@@ -691,6 +697,7 @@ def test_periodic_rk4_state_equals_its_monodromy_solution():
     h = period / n_steps
     tau = np.arange(n_steps) * h
     r = periodic_response(sys1, sched, tau, method="rk4")
+    assert r.method == "rk4"
     # augmented [y, y', 1] with the constant gravity input
     a = np.array([[0.0, 1.0, 0.0], [-k / m, -c / m, -G0], [0.0, 0.0, 0.0]])
     step = rk4_polynomial(a * h)
@@ -1121,6 +1128,25 @@ def test_periodic_response_without_a_unique_state_says_why():
     for kw in ({}, {"peaks": True}):
         with pytest.raises(UnstableModelError, match=msg):
             periodic_response(two_leg(), free, np.linspace(0.0, 0.9, 10), **kw)
+    # a lightly damped mode in resonance with the period (omega T = 2 pi, zeta omega T =
+    # 2.5e-4): a multiplier 2.5e-4 from 1 and (I - Phi) still well conditioned (~4e3), so
+    # only the multiplier test sees it; in every code path (fast, peaks, zero-force)
+    per = 0.5
+    m = 2.0
+    res = one_mass(m, 0.002, m * (2 * np.pi / per) ** 2)
+    sched = GaitSchedule(np.array([0.0, per]), ("right",), period=per)
+    for kw in ({}, {"peaks": True}, {"contact": "zero-force"}):
+        with pytest.raises(UnstableModelError, match=msg):
+            periodic_response(res, sched, [0.0, 0.25], **kw)
+    # 10 % off the resonance the state is unique again
+    off = one_mass(m, 0.002, m * (1.1 * 2 * np.pi / per) ** 2)
+    assert np.all(np.isfinite(periodic_response(off, sched, [0.0, 0.25]).displacement))
+    with pytest.raises(
+        BiodynError,
+        match=r"^contact='unilateral' has no linear periodic steady state; use 'zero-force' or "
+        r"'switched', or simulate\(\) over several periods$",
+    ):
+        periodic_response(res, sched, [0.0], contact="unilateral")
     # zero-force with a foot always down uses the same test
     right = GaitSchedule(np.array([0.0, 1.0]), ("right",), period=1.0)
     ok = periodic_response(two_leg(), right, [0.0, 0.5], contact="zero-force")
