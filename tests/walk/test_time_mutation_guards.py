@@ -1129,8 +1129,9 @@ def test_periodic_response_without_a_unique_state_says_why():
         with pytest.raises(UnstableModelError, match=msg):
             periodic_response(two_leg(), free, np.linspace(0.0, 0.9, 10), **kw)
     # a lightly damped mode in resonance with the period (omega T = 2 pi, zeta omega T =
-    # 2.5e-4): a multiplier 2.5e-4 from 1 and (I - Phi) still well conditioned (~4e3), so
-    # only the multiplier test sees it; in every code path (fast, peaks, zero-force)
+    # 2.5e-4): multipliers 2.5e-4 from 1, yet (I - Phi) = 2.5e-4 I is perfectly conditioned
+    # (cond 1.0), so only the multiplier test sees it; in every code path (fast, peaks,
+    # zero-force)
     per = 0.5
     m = 2.0
     res = one_mass(m, 0.002, m * (2 * np.pi / per) ** 2)
