@@ -1243,3 +1243,132 @@ def test_unilateral_lift_off_under_a_ramp_force_matches_closed_form(landing):
     np.testing.assert_allclose(
         r.ground_forces[0, before, 0], force(t[before])[0], rtol=0, atol=1e-9 * m * G0
     )
+
+
+def test_rk4_limit_of_a_damper_alone_and_divergence_is_named():
+    # a support with a dashpot and no spring: poles 0 (rigid) and -c/m (real); RK4 is stable
+    # up to h = 2.785 m / c and refused above (the rigid pole alone must not hide it)
+    m, c = 1.0, 100.0
+    damper = SwitchedSystem(
+        mass=np.array([[m]]),
+        damping={"right": np.array([[c]])},
+        stiffness={"right": np.array([[0.0]])},
+        gravity=np.array([0.0]),
+        output={"right": np.array([[0.0, -c]])},
+        coordinates=("y",),
+        outputs=("T1",),
+    )
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("right",))
+    h_lim = rk4_real_axis_limit() * m / c
+    ok = simulate(
+        damper, sched, np.arange(0.0, 0.5, 0.99 * h_lim), x0=[0.0], v0=[1.0], method="rk4"
+    )
+    # the velocity decays by |R(-c h / m)| < 1 per step (RK4's polynomial, rounding only)
+    ratio = rk4_polynomial(np.array([[-c * 0.99 * h_lim / m]]))[0, 0]
+    np.testing.assert_allclose(
+        ok.velocity[0, :, 0], ratio ** np.arange(ok.t.size), rtol=1e-12, atol=1e-300
+    )
+    with pytest.raises(UnstableModelError, match=r"give a smaller max_step or use method='exact'$"):
+        simulate(damper, sched, np.arange(0.0, 0.5, 1.01 * h_lim), x0=[0.0], v0=[1.0], method="rk4")
+    # an active (negative) damper grows as e^{2000 t}: overflow within 0.4 s, named (the
+    # output row is the spring alone, so zero-force contact accepts it as a foot)
+    active = SwitchedSystem(
+        mass=np.array([[1.0]]),
+        damping={"right": np.array([[-2000.0]])},
+        stiffness={"right": np.array([[1.0e4]])},
+        gravity=np.array([-G0]),
+        output={"right": np.array([[-1.0e4, 0.0]])},
+        coordinates=("y",),
+        outputs=("T1",),
+    )
+    for kw in ({}, {"method": "rk4", "max_step": 1e-4}, {"contact": "zero-force"}):
+        with (
+            np.errstate(over="ignore", invalid="ignore"),
+            pytest.raises(
+                UnstableModelError,
+                match=r"^the (exact|rk4) integration diverged; use method='exact' or a smaller "
+                r"max_step$",
+            ),
+        ):
+            simulate(active, sched, np.linspace(0.0, 0.6, 61), x0=[0.01], **kw)
+
+
+def test_contact_rows_without_a_damper_or_with_a_soft_spring():
+    # a ground element with c = 0 and k = 0.5 N/m is still one foot's element (zero-force
+    # contact: the reference is the landing position, force k (r - y)); a row whose damping
+    # sits on another coordinate than its spring is not
+    two = two_leg()
+    out = {s: two.output[s].copy() for s in ON}
+    for s in ("double", "right"):
+        out[s][0, [0, 2]] = -0.5, 0.0
+    soft = two_leg_with(out)
+    sched = GaitSchedule(np.array([0.0, 0.2, 1.0]), ("left", "double"))
+    t = np.linspace(0.0, 0.4, 41)
+    r = simulate(soft, sched, t, x0=[0.01, -0.02], v0=[0.0, 0.0], contact="zero-force")
+    after = t >= 0.2
+    # foot 1 lands at 0.2 s: its force is 0.5 (r - y1) with r = y1(0.2)
+    y1 = r.displacement[0, :, 0]
+    np.testing.assert_allclose(r.reference[0, after, 0], y1[20], rtol=1e-14)
+    np.testing.assert_allclose(
+        r.ground_forces[0, after, 0], 0.5 * (y1[20] - y1[after]), rtol=0, atol=1e-15
+    )
+    other = {s: two.output[s].copy() for s in ON}
+    other["double"][0, [2, 3]] = 0.0, -30.0  # T1's dashpot on mass 2's velocity only
+    with pytest.raises(
+        BiodynError,
+        match=r"^output 'T1' is not the force of one ground element on one coordinate; "
+        r"zero-force and unilateral contact need that \(use contact='switched'\)$",
+    ):
+        simulate(two_leg_with(other), sched, t, contact="zero-force", x0=[0.0, 0.0])
+
+
+def test_peak_inside_a_run_of_one_step():
+    # two output times, one 100 ms step: a mass 1 mm above its static position, released
+    # moving down: the ground force rises through the step and peaks inside it, where
+    # neither output time sees it. The peak against the closed-form force maximised on a
+    # 1 us grid (a grid misses a smooth maximum by at most d2/8, d2 its second differences).
+    m, c, k = 2.0, 3.0, 800.0  # natural period 0.31 s
+    sys1 = one_mass(m, c, k)
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("right",))
+    y_st = -m * G0 / k
+    r = simulate(sys1, sched, [0.0, 0.1], x0=[y_st + 0.001], v0=[-0.05], peaks=True)
+    # closed form: deviation e = y - y_st of m e'' + c e' + k e = 0, e(0) = 1 mm, e'(0) = -0.05
+    wn, z = np.sqrt(k / m), c / (2 * np.sqrt(k * m))
+    wd, s = wn * np.sqrt(1 - z**2), z * wn
+    tt = np.linspace(0.0, 0.1, 100001)
+    b = (-0.05 + s * 0.001) / wd
+    e = np.exp(-s * tt) * (0.001 * np.cos(wd * tt) + b * np.sin(wd * tt))
+    v = np.exp(-s * tt) * (
+        (b * wd - s * 0.001) * np.cos(wd * tt) - (0.001 * wd + s * b) * np.sin(wd * tt)
+    )
+    f = -(k * (y_st + e) + c * v)
+    i = np.argmax(f)
+    assert 0 < i < tt.size - 1  # inside the step
+    d2 = np.abs(np.diff(f, 2)).max()
+    assert f[i] - 1e-12 <= r.peak_ground_forces[0, 0] <= f[i] + d2 / 8 + 1e-12
+    assert r.peak_times[0, 0] == pytest.approx(tt[i], abs=2e-6)
+
+
+def test_from_model_follows_a_mass_parameter():
+    # walk7 with the pelvis mass made a parameter (25 kg in the set): from_model must build
+    # the mass matrix from the parameters it is given, not the default set. (The gravity
+    # forces do not follow yet: Model.gravity_forces takes no parameters and uses the
+    # default set's masses -- see docs/testing.md, time.py; not asserted here.)
+    import tomllib
+
+    from biodyn.model.loader import model_from_dict
+    from biodyn.models import builtin_path
+
+    data = tomllib.loads(builtin_path("walk7").read_text(encoding="utf-8"))
+    for b in data["bodies"]:
+        if b["name"] == "m3":
+            b["mass"] = "m_pelvis"
+    data["parameters"]["m_pelvis"] = {"unit": "kg", "lower": 1.0, "upper": 100.0}
+    data["parameter_sets"]["table1"]["values"]["m_pelvis"] = 25.0
+    model = model_from_dict(data)
+    p = np.array(model.parameters(), dtype=float)
+    p[list(model.parameter_names).index("m_pelvis")] = 31.0
+    s = SwitchedSystem.from_model(model, p)
+    want = MASSES.copy()
+    want[2] = 31.0
+    np.testing.assert_allclose(s.mass, np.diag(want), rtol=1e-15, atol=0)
