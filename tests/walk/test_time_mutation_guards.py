@@ -268,7 +268,23 @@ def test_run_equals_step_by_step_matrix_maps(method, contact, peaks):
         gf = forces_by_hand(ref, sup, rr)
         np.testing.assert_allclose(r.ground_forces[b], gf, rtol=0, atol=1e-13 * np.abs(gf).max())
     assert list(r.support) == [*sup, "double"]
+    np.testing.assert_array_equal(r.t, T_GRID)
+    assert (r.coordinates, r.outputs) == (("y1", "y2"), ("T1", "T2"))
     assert (r.method, r.contact) == (method, contact)
+    if method == "rk4":
+        # substeps of exactly the output step are no substeps: the same nodes, same numbers
+        r2 = simulate(
+            sys2,
+            walking_schedule(),
+            T_GRID,
+            u,
+            x0=x0,
+            v0=v0,
+            method=method,
+            contact=contact,
+            max_step=T_GRID[1] - T_GRID[0],
+        )
+        np.testing.assert_array_equal(r2.displacement, r.displacement)
     assert (r.reference is None) == (not zf)
     assert (r.peak_ground_forces is None) == (not peaks)
 
@@ -421,6 +437,8 @@ def test_static_start_under_a_constant_force_carries_weight_minus_force():
     sched = GaitSchedule(np.array([0.0, 1.0]), ("double",))
     t = np.linspace(0.0, 0.5, 11)
     r = simulate(sys2, sched, t, f)
+    assert r.ground_forces.shape == (1, 11, 2)  # a constant force is one input set
+    assert (r.peak_ground_forces, r.contact_events, r.reference) == (None, None, None)
     # from the static state under gravity + f nothing moves; the feet carry the rest
     total = r.ground_forces[0].sum(axis=1)
     np.testing.assert_allclose(total, sys2.total_weight - f.sum(), rtol=1e-13)
@@ -453,6 +471,12 @@ def test_static_start_under_a_constant_force_carries_weight_minus_force():
             r"\(n_batch, len\(t\), 2\), or a callable of t$",
         ),
         ({"forces": np.zeros((1, 1, 11, 2))}, r"^forces has shape \(1, 1, 11, 2\); expected"),
+        ({"forces": np.zeros(3)}, r"^forces has shape \(3,\); expected \(2,\), \(len\(t\), 2\)"),
+        (
+            {"method": "rk4", "contact": "unilateral"},
+            r"^contact='unilateral' needs method='exact' \(its events are located on the exact "
+            r"propagation\)$",
+        ),
         ({"t": [[0.0, 1.0]]}, r"^t must be a non-empty 1-D array of times; got shape \(1, 2\)$"),
         ({"t": []}, r"^t must be a non-empty 1-D array of times; got shape \(0,\)$"),
         ({"t": [0.0, 0.1, 0.1]}, r"^t must be strictly increasing; sort the times$"),
@@ -1051,6 +1075,17 @@ def test_state_matrices_by_hand_and_unknown_support():
         np.testing.assert_allclose(a, state_matrix(sup), rtol=1e-15, atol=0)
         np.testing.assert_allclose(b, np.vstack([np.zeros((2, 2)), np.diag(1 / M2)]), rtol=1e-15)
     assert s.n == 2 and s.total_weight == pytest.approx(M2.sum() * G0, rel=1e-15)
+    half = SwitchedSystem(
+        mass=s.mass,
+        damping={k: s.damping[k] for k in ("double", "right")},
+        stiffness=s.stiffness,
+        gravity=s.gravity,
+        output=s.output,
+        coordinates=s.coordinates,
+        outputs=s.outputs,
+    )
+    with pytest.raises(BiodynError, match=r"^support 'left' has no matrices in this system"):
+        half.state_matrices("left")
     with pytest.raises(
         BiodynError,
         match=r"^support 'hop' has no matrices in this system; "
@@ -1312,6 +1347,12 @@ def test_contact_rows_without_a_damper_or_with_a_soft_spring():
     np.testing.assert_allclose(
         r.ground_forces[0, after, 0], 0.5 * (y1[20] - y1[after]), rtol=0, atol=1e-15
     )
+    # the same landing when it is the first node after the start (outputs 0, 0.2, 0.4)
+    r3 = simulate(
+        soft, sched, [0.0, 0.2, 0.4], x0=[0.01, -0.02], v0=[0.0, 0.0], contact="zero-force"
+    )
+    np.testing.assert_allclose(r3.reference[0, 1:, 0], r3.displacement[0, 1, 0], rtol=1e-14)
+    np.testing.assert_allclose(r3.reference[0, 1:, 0], y1[20], rtol=1e-12)
     other = {s: two.output[s].copy() for s in ON}
     other["double"][0, [2, 3]] = 0.0, -30.0  # T1's dashpot on mass 2's velocity only
     with pytest.raises(
@@ -1372,3 +1413,32 @@ def test_from_model_follows_a_mass_parameter():
     want = MASSES.copy()
     want[2] = 31.0
     np.testing.assert_allclose(s.mass, np.diag(want), rtol=1e-15, atol=0)
+
+
+def test_unilateral_finds_a_hop_inside_one_output_step():
+    # a mass landing at 0.3 m/s bounces off (contact ~0.05 s) and lands again ~0.04 s later:
+    # both inside one 0.2 s output step. The default 1 ms substeps of the unilateral law see
+    # both events; their times agree with a run at 1 ms outputs (the same nodes).
+    m, c, k = 2.0, 30.0, 8000.0
+    stand = one_mass(m, c, k)
+    ball = SwitchedSystem(
+        mass=stand.mass,
+        damping={**stand.damping, "flight": np.zeros((1, 1))},
+        stiffness={**stand.stiffness, "flight": np.zeros((1, 1))},
+        gravity=stand.gravity,
+        output={**stand.output, "flight": np.zeros((1, 2))},
+        coordinates=("y",),
+        outputs=("T1",),
+    )
+    sched = GaitSchedule(np.array([0.0, 1.0]), ("right",))
+    kw = {"x0": [0.0], "v0": [-0.3], "contact": "unilateral"}
+    coarse = simulate(ball, sched, [0.0, 0.2], **kw)
+    fine = simulate(ball, sched, np.linspace(0.0, 0.2, 201), **kw)
+    assert coarse.method == "exact"
+    kinds = [e[2] for e in fine.contact_events]
+    assert kinds[:2] == ["lift-off", "contact"] and fine.contact_events[1][0] < 0.2
+    assert [e[1:] for e in coarse.contact_events] == [e[1:] for e in fine.contact_events]
+    np.testing.assert_allclose(
+        [e[0] for e in coarse.contact_events], [e[0] for e in fine.contact_events], atol=1e-12
+    )
+    np.testing.assert_allclose(coarse.displacement[0, -1], fine.displacement[0, -1], atol=1e-12)
