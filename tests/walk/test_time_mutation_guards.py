@@ -55,6 +55,7 @@ def test_table_columns_and_csv_round_trip(tmp_path):
     for j, name in enumerate(("y1", "y2", "y3")):
         np.testing.assert_array_equal(tab[f"{name}_m"], r.displacement[1, :, j])
     np.testing.assert_array_equal(tab["support"], r.support)
+    np.testing.assert_array_equal(r.to_table()["T2_N"], r.ground_forces[0, :, 1])  # default
 
     out = r.to_csv(tmp_path / "run.csv", batch=1)
     assert out == tmp_path / "run.csv"
@@ -427,7 +428,11 @@ def test_static_equilibrium_of_the_two_legs_by_hand():
     det = kd[0, 0] * kd[1, 1] - kd[0, 1] ** 2
     yd = np.array([-w1 * kd[1, 1] - w2 * K12, -w2 * kd[0, 0] - w1 * K12]) / det
     np.testing.assert_allclose(static_equilibrium(sys2, "double"), yd, rtol=1e-13)
-    with pytest.raises(UnstableModelError, match="'flight' has no static equilibrium"):
+    with pytest.raises(
+        UnstableModelError,
+        match=r"^support 'flight' has no static equilibrium \(singular stiffness, a free body\); "
+        r"start from another phase or give x0$",
+    ):
         static_equilibrium(sys2, "flight")
 
 
@@ -1207,7 +1212,7 @@ def test_periodic_response_without_a_unique_state_says_why():
         periodic_response(loose, walking_schedule(period=0.9), T_GRID[:-1], contact="zero-force")
 
 
-@pytest.mark.parametrize("landing", [False, True])
+@pytest.mark.parametrize("landing", [None, 0.02, 0.001])  # 0.001 s: the first node
 def test_unilateral_lift_off_under_a_ramp_force_matches_closed_form(landing):
     # one mass on its ground element is lifted by an upward force a t. Standing (static,
     # reference 0) from t = 0, or (`landing`) dropped from 5 cm to land at t_l = 0.02 s
@@ -1231,7 +1236,7 @@ def test_unilateral_lift_off_under_a_ramp_force_matches_closed_form(landing):
     )
     t = np.linspace(0.0, 0.1, 101)
     if landing:
-        t_l, y0 = 0.02, 0.05
+        t_l, y0 = landing, 0.05
         sched = GaitSchedule(np.array([0.0, t_l, 1.0]), ("flight", "right"))
         r = simulate(sys1, sched, t, (a * t)[:, None], x0=[y0], contact="unilateral")
         # free fall under gravity and a t until t_l: v = a t^2 / 2m - g t
