@@ -404,14 +404,21 @@ class CovTable:
             return "sum of squares / sum (units of the quantity: modulus -, phase rad)"
         return "fraction (SD / |mean|; x 100 for %)"
 
+    def _t(self, which: str) -> FloatArray:
+        if which == "modulus":
+            return self.t_modulus
+        if which == "phase":
+            return self.t_phase
+        raise BiodynError(f"CovTable: which must be 'modulus' or 'phase'; got {which!r}")
+
     def across_locations(self, which: Literal["modulus", "phase"]) -> tuple[FloatArray, FloatArray]:
         """Mean and SD (ddof=1) across locations, per frequency."""
-        a = self.t_modulus if which == "modulus" else self.t_phase
+        a = self._t(which)
         return np.mean(a, axis=0), np.std(a, axis=0, ddof=1)
 
     def overall(self, which: Literal["modulus", "phase"]) -> tuple[float, float]:
         """Mean and SD over all locations and frequencies (as the paper's ``15 +/- 9 %``)."""
-        a = self.t_modulus if which == "modulus" else self.t_phase
+        a = self._t(which)
         return float(np.mean(a)), float(np.std(a, ddof=1))
 
     def to_dict(self) -> dict[str, Any]:

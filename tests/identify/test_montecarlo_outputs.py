@@ -1,0 +1,409 @@
+"""Monte Carlo results as the user reads them: the text summary parsed back to numbers, the JSON
+and table round trips of every setting, and draws from a fit's covariance (held-fixed rules,
+``cov_scale``, correlations, a covariance that is not quite positive semi-definite).
+
+The numbers the summary and the JSON show are checked against the result's arrays *and*, where
+the result holds the draws, against statistics recomputed here with numpy from the kept responses
+(an independent reduction: full arrays, not the running sums).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+import tracemalloc
+
+import numpy as np
+import pytest
+
+from biodyn._validation import memory_budget
+from biodyn.errors import BiodynError, ResourceError
+from biodyn.identify import fit, synthesize
+from biodyn.models import fas7
+from biodyn.uncertainty import (
+    COV_AM_FREQUENCIES_HZ,
+    COV_T_FREQUENCIES_HZ,
+    CovTable,
+    MonteCarloResult,
+    cov_as_printed,
+    cov_sd_over_mean,
+    draw_parameters,
+    monte_carlo,
+    phase_samples,
+)
+
+#: the summary prints 4 decimals: a printed value is within half a unit of the 4th decimal of
+#: the true one (plus float rounding of the comparison, far below)
+HALF_ULP_4 = 0.5e-4 + 1e-12
+
+
+def _parse_summary(text):
+    """The summary as data: {section: {row label: [numbers]}}, the 'overall' lines as
+    {section: {which: (mean, sd)}}, and the header line. Rows are '  label   v1  v2 ...' with the
+    label possibly containing spaces: the trailing tokens that parse as floats are the values."""
+    lines = text.splitlines()
+    head, rows, overall = lines[0], {}, {}
+    section = None
+    for line in lines[1:]:
+        if not line.startswith("  "):
+            section = line.split(":")[0]
+            rows[section], overall[section] = {}, {}
+            continue
+        m = re.fullmatch(r"  overall (\w+): (\S+) \+/- (\S+)", line)
+        if m:
+            overall[section][m[1]] = (float(m[2]), float(m[3]))
+            continue
+        tokens = line.split()
+        values = []
+        while tokens:
+            try:
+                values.insert(0, float(tokens[-1]))
+            except ValueError:
+                break
+            tokens.pop()
+        label = " ".join(tokens)
+        assert label not in rows[section], f"row {label!r} twice in {section}"
+        rows[section][label] = values
+    return head, rows, overall
+
+
+def _close(printed, true):
+    np.testing.assert_allclose(printed, true, rtol=0, atol=HALF_ULP_4)
+
+
+def test_summary_numbers_parse_back_to_the_statistics():
+    """Every number of the text summary, read back, is the corresponding statistic to the 4
+    printed decimals; the across-location means and SDs and the phase SDs are recomputed here
+    from the kept draws (numpy on the full arrays), not taken from the result."""
+    m = fas7()
+    mc = monte_carlo(m, "alpha", n=23, seed=8, chunk_size=7, keep_responses=True)
+    head, rows, overall = _parse_summary(mc.summary())
+    assert head == "Monte Carlo of fas7 about alpha: 23 draws, SD 20 % on 16 parameters"
+    # the second line states the phase convention (a note, no numbers)
+    note = "phases relative to the nominal response (wrapped), on its unwrapped branch"
+    assert rows.pop(note) == {}
+    assert set(rows) == {"as_printed", "sd_over_mean", "SD of the relative phase (rad)"}
+    f = mc.frequency_hz
+    ti, ai = np.searchsorted(f, COV_T_FREQUENCIES_HZ), np.searchsorted(f, COV_AM_FREQUENCIES_HZ)
+    t, am = mc.transmissibility[:, ti], mc.apparent_mass[:, ai]
+    phi_t = np.unwrap(np.angle(mc.nominal_transmissibility), axis=0)[ti]
+    phi_am = np.unwrap(np.angle(mc.nominal_apparent_mass))[ai]
+    pt = phase_samples(t, mc.nominal_transmissibility[ti], phi_t)
+    pa = phase_samples(am, mc.nominal_apparent_mass[ai], phi_am)
+    # the two estimators from the full arrays (the reference the running sums are tested on)
+    ref = {
+        "sd_over_mean": {
+            "modulus": cov_sd_over_mean(np.abs(t)).T,
+            "phase": cov_sd_over_mean(pt).T,
+            "am modulus": cov_sd_over_mean(np.abs(am)),
+            "am phase": cov_sd_over_mean(pa),
+        },
+        "as_printed": {
+            "modulus": cov_as_printed(np.abs(t), np.abs(t.mean(0))).T,
+            "phase": cov_as_printed(
+                pt, phase_samples(t.mean(0), mc.nominal_transmissibility[ti], phi_t)
+            ).T,
+            "am modulus": cov_as_printed(np.abs(am), np.abs(am.mean(0))),
+            "am phase": cov_as_printed(
+                pa, phase_samples(am.mean(0), mc.nominal_apparent_mass[ai], phi_am)
+            ),
+        },
+    }
+    for method, r in rows.items():
+        if method not in ref:
+            continue
+        assert r["T (Hz)"] == list(COV_T_FREQUENCIES_HZ)
+        assert r["am (Hz)"] == list(COV_AM_FREQUENCIES_HZ)
+        for which in ("modulus", "phase"):
+            table = ref[method][which]  # (locations, 5)
+            for i, loc in enumerate(m.output_names):
+                _close(r[f"{loc} {which}"], table[i])
+            _close(r[f"mean {which}"], table.mean(axis=0))
+            _close(r[f"SD {which}"], table.std(axis=0, ddof=1))
+            _close(overall[method][which], (table.mean(), table.std(ddof=1)))
+        _close(r["am modulus"], ref[method]["am modulus"])
+        _close(r["am phase"], ref[method]["am phase"])
+        # nothing else in the section: 5 locations x 2 + 2 x (mean, SD) + 2 headers + 2 am rows
+        assert len(r) == 2 * 5 + 4 + 2 + 2
+    # the phase SD section: the SD (ddof=1) of each draw's relative phase at the COV frequencies
+    sd = rows["SD of the relative phase (rad)"]
+    for i, loc in enumerate(m.output_names):
+        _close(sd[loc], pt[:, :, i].std(axis=0, ddof=1))
+    _close(sd["apparent mass"], pa.std(axis=0, ddof=1))
+    assert len(sd) == 6
+    # and the estimators' tables are the ones printed (same numbers as the summary shows)
+    _close(rows["sd_over_mean"]["toes modulus"], mc.cov["sd_over_mean"].t_modulus[3])
+
+
+@pytest.fixture(scope="module")
+def short_fit():
+    """A one-generation fit (< 1 s) of fas7 to synthetic beta curves: a FitResult whose
+    covariance the tests below replace by chosen ones (dataclasses.replace)."""
+    m = fas7()
+    data = synthesize(m, "beta", 0.02, seed=1)
+    return fit(m, data, "alpha", start="beta", seed=0, maxiter=1, popsize=2, escape=False,
+               ls_max_nfev=1)  # fmt: skip
+
+
+def _with_covariance(fr, se, corr, at_bound=()):
+    bound = np.zeros(len(fr.free), dtype=bool)
+    bound[list(at_bound)] = True
+    return dataclasses.replace(
+        fr, se_log10=np.asarray(se, dtype=float), correlation=np.asarray(corr, dtype=float),
+        at_bound=bound,
+    )  # fmt: skip
+
+
+def test_fit_covariance_draws_scale_correlation_and_held_parameters(short_fit):
+    """Chosen covariance of log10 over the 16 free parameters: SE 0.05 each, parameters 0 and 1
+    correlated 0.6; parameter 2 at a bound, 3 with an infinite SE, 4 and 5 with an undefined
+    (NaN) correlation with each other: those five are held at the fitted value, the rest drawn.
+    cov_scale 2 doubles every SD. 3000 draws: the sample SD has relative SE 1/sqrt(2 x 3000) =
+    1.3 % (bound 4 SE = 5.2 %), the correlation SE (1 - 0.36) / sqrt(3000) = 0.012 (bound 0.05),
+    the mean SE 0.1 / sqrt(3000) = 0.0018 (bound 4 SE); a missing factor 2 (or 4) is off by
+    50 % (300 %)."""
+    fr = short_fit
+    k = len(fr.free)
+    se = np.full(k, 0.05)
+    se[3] = np.inf
+    corr = np.eye(k)
+    corr[0, 1] = corr[1, 0] = 0.6
+    corr[4, 5] = corr[5, 4] = np.nan
+    fr2 = _with_covariance(fr, se, corr, at_bound=[2])
+    mc = monte_carlo(fr2, n=3000, seed=11, frequencies_hz=[20.0], keep_responses=True,
+                     cov_scale=2.0, chunk_size=1000)  # fmt: skip
+    held = tuple(fr.free[i] for i in (2, 3, 4, 5))
+    assert mc.held_fixed == held
+    assert mc.varied == tuple(n for n in fr.free if n not in held)
+    names = fr.parameter_names
+    for name in held:
+        j = names.index(name)
+        np.testing.assert_array_equal(mc.draws[:, j], fr.params[j])
+    idx = [names.index(v) for v in mc.varied]
+    x = np.log10(mc.draws[:, idx]) - np.log10(fr.params[idx])
+    assert np.all(np.isfinite(x))
+    np.testing.assert_allclose(x.std(axis=0, ddof=1), 0.1, rtol=0.052)
+    assert np.all(np.abs(x.mean(axis=0)) < 4 * 0.1 / np.sqrt(3000))
+    r = np.corrcoef(x, rowvar=False)
+    assert r[0, 1] == pytest.approx(0.6, abs=0.05)
+    off = r[~np.eye(len(idx), dtype=bool)]
+    assert np.sort(np.abs(off))[-3] < 4 / np.sqrt(3000)  # only the (0, 1) pair is correlated
+    assert mc.label == f"fit ({fr.weights.name})" and mc.source == "fit covariance"
+    # the summary says where the draws came from; the JSON too, with the held parameters
+    assert mc.summary().splitlines()[0] == (
+        f"Monte Carlo of fas7 about fit ({fr.weights.name}): 3000 draws, from the fit's "
+        f"covariance on {len(idx)} parameters"
+    )
+    d = json.loads(json.dumps(mc.to_dict()))
+    assert d["held_fixed"] == list(held) and d["draws_from"] == "fit covariance"
+
+
+def test_fit_covariance_that_is_not_quite_positive_semidefinite(short_fit):
+    """A correlation of 1 + 1e-12 between two parameters (rounding of a perfectly correlated
+    pair): the covariance has an eigenvalue of -1e-12 x SE^2, clipped to zero, so the pair is
+    drawn perfectly correlated (equal log10 offsets to the rounding of the eigenvectors, 1e-9
+    relative of 0.05-sized offsets) and nothing is NaN."""
+    fr = short_fit
+    k = len(fr.free)
+    corr = np.eye(k)
+    corr[0, 1] = corr[1, 0] = 1 + 1e-12
+    fr2 = _with_covariance(fr, np.full(k, 0.05), corr)
+    mc = monte_carlo(fr2, n=50, seed=3, frequencies_hz=[20.0], keep_responses=True)
+    i0, i1 = (fr.parameter_names.index(fr.free[i]) for i in (0, 1))
+    x = np.log10(mc.draws[:, [i0, i1]] / fr.params[[i0, i1]])
+    assert np.all(np.isfinite(x)) and x[:, 0].std() > 0.02
+    np.testing.assert_allclose(x[:, 0], x[:, 1], atol=1e-9)
+    # nothing finite to draw from: one line saying so
+    bad = dataclasses.replace(fr, se_log10=np.full(k, np.inf))
+    with pytest.raises(BiodynError, match=r"^the fit has no parameter with a finite covariance"):
+        monte_carlo(bad, n=2)
+
+
+def test_json_and_table_round_trip_keep_every_setting(short_fit):
+    """Non-default settings survive ``to_dict`` (through the json module) and
+    ``to_pandas``/``from_pandas``: chunk size and count, source, held parameters, static mass,
+    label, seed. The JSON phase SDs are recomputed from the kept draws (numpy SD of the relative
+    phase; the shifted running sums agree to 1e-12 relative, see test_montecarlo_stream)."""
+    m = fas7()
+    mc = monte_carlo(m, "beta", n=17, seed=5, chunk_size=6, keep_responses=True, label="mine")
+    d = json.loads(json.dumps(mc.to_dict()))
+    assert d["chunks"] == {"chunk_size": 6, "n_chunks": 3}
+    assert (d["params"], d["seed"], d["n"], d["sd"]) == ("mine", 5, 17, 0.2)
+    assert d["held_fixed"] == []
+    assert "wrapped to (-pi, pi]" in d["phase_definition"]  # the convention phase_samples uses
+    f = mc.frequency_hz
+    ai = np.searchsorted(f, COV_AM_FREQUENCIES_HZ)
+    ti = np.searchsorted(f, COV_T_FREQUENCIES_HZ)
+    pa = phase_samples(mc.apparent_mass[:, ai], mc.nominal_apparent_mass[ai], 0.0)
+    np.testing.assert_allclose(d["phase_sd_rad"]["apparent_mass"], pa.std(0, ddof=1), rtol=1e-12)
+    pt = phase_samples(mc.transmissibility[:, ti], mc.nominal_transmissibility[ti], 0.0)
+    np.testing.assert_allclose(
+        d["phase_sd_rad"]["transmissibility"]["toes"], pt[:, :, 3].std(0, ddof=1), rtol=1e-12
+    )
+    # the relative phases do lie in (-pi, pi]
+    assert np.all(np.abs(pt) <= np.pi)
+    back = MonteCarloResult.from_pandas(mc.to_pandas())
+    for attr in ("chunk_size", "n_chunks", "source", "held_fixed", "label", "seed", "sd",
+                 "static_mass_kg", "varied", "model_name", "parameter_names"):  # fmt: skip
+        assert getattr(back, attr) == getattr(mc, attr), attr
+    # a fit-covariance result: its source and held parameters come back too
+    k = len(short_fit.free)
+    se = np.full(k, 0.01)
+    se[0] = np.nan
+    fc = monte_carlo(_with_covariance(short_fit, se, np.eye(k)), n=4, seed=0,
+                     frequencies_hz=[20.0])  # fmt: skip
+    back = MonteCarloResult.from_pandas(fc.to_pandas())
+    assert back.source == "fit covariance" and back.held_fixed == (short_fit.free[0],)
+    assert np.isnan(back.sd)
+
+
+def test_draw_defaults_and_memory_estimate():
+    """``draw_parameters`` without n and sd: 100 draws of SD 0.2 (100 x 16 relative deviations:
+    the sample SD has SE 0.2 / sqrt(2 x 1600) = 0.0035, bound 4 SE). Its memory guard estimates
+    three n x p float64 arrays: it must cover the peak tracemalloc measures (2.7 arrays) and not
+    exceed it by more than 20 % (else it refuses work that fits)."""
+    m = fas7()
+    p = m.parameters("beta")
+    d = draw_parameters(m, "beta", seed=2)
+    cols = [i for i, s in enumerate(m.parameter_specs) if s.vary]
+    assert d.shape == (100, p.size)
+    assert abs((d[:, cols] / p[cols] - 1).std(ddof=1) - 0.2) < 4 * 0.0035
+    n = 20000
+    tracemalloc.start()
+    draw_parameters(m, p, n=n, seed=0)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    with memory_budget(peak), pytest.raises(ResourceError, match=r"draws.*draw fewer"):
+        draw_parameters(m, p, n=n, seed=0)
+    with memory_budget(int(1.2 * peak)):
+        draw_parameters(m, p, n=n, seed=0)
+
+
+def test_estimators_compute_in_double_precision():
+    """float32 input is evaluated in float64 (the documented FloatArray): values that float32
+    cannot hold exactly squared, compared with the float64 computation to 1e-15 (a float32
+    evaluation differs at 1e-7)."""
+    x32 = np.array([1.0001, 1.0003, 0.9999, 1.0007], dtype=np.float32)
+    x64 = x32.astype(np.float64)
+    for got, ref in (
+        (cov_sd_over_mean(x32), np.std(x64, ddof=1) / np.mean(x64)),
+        (
+            cov_as_printed(x32, np.float32(1.0002)),
+            np.sum((x64 - np.float64(np.float32(1.0002))) ** 2) / np.sum(x64),
+        ),
+    ):
+        assert got.dtype == np.float64
+        assert got == pytest.approx(ref, rel=1e-15)
+    ph = phase_samples(np.array([1j]), np.array([1.0 + 0j]), np.float32(0.1))
+    assert ph.dtype == np.float64 and ph[0] == pytest.approx(
+        np.float64(np.float32(0.1)) + np.pi / 2, rel=1e-15
+    )
+
+
+def test_cov_table_names_its_quantity():
+    tab = CovTable("sd_over_mean", ("a", "b"), np.array([20.0]), np.array([4.0]),
+                   np.array([[1.0], [3.0]]), np.array([[2.0], [6.0]]), np.array([0.5]),
+                   np.array([0.25]))  # fmt: skip
+    for bad in ("phase ", "Modulus", None):
+        with pytest.raises(BiodynError, match=r"'modulus' or 'phase'"):
+            tab.across_locations(bad)
+        with pytest.raises(BiodynError, match=r"'modulus' or 'phase'"):
+            tab.overall(bad)
+
+
+def test_envelope_sample_is_the_first_draws_across_chunks():
+    """Without keep_responses the sample holds the first ``reservoir`` draws, taken across chunk
+    boundaries (6 of 11 draws in chunks of 4: all of chunk 1, two of chunk 2): bit-identical to
+    the first 6 of the same run with every response kept (same seeds, same chunk layout), and the
+    statistics of all draws are the same to the last bit (keeping changes no sum)."""
+    m = fas7()
+    kw = {"n": 11, "seed": 2, "chunk_size": 4, "frequencies_hz": [20.0, 30.0]}
+    kept = monte_carlo(m, "alpha", keep_responses=True, **kw)
+    part = monte_carlo(m, "alpha", reservoir=6, **kw)
+    assert part.draws is None and part.transmissibility is None and part.n_chunks == 3
+    np.testing.assert_array_equal(part.sample_transmissibility, kept.transmissibility[:6])
+    np.testing.assert_array_equal(part.sample_apparent_mass, kept.apparent_mass[:6])
+    np.testing.assert_array_equal(part.response().transmissibility, kept.transmissibility[:6])
+    for meth in kept.cov:
+        for attr in ("t_modulus", "t_phase", "am_modulus", "am_phase"):
+            np.testing.assert_array_equal(getattr(part.cov[meth], attr),
+                                          getattr(kept.cov[meth], attr))  # fmt: skip
+    # the whole-grid spread against numpy on the kept arrays (shifted running sums: rounding
+    # of sums of 11 terms of size ~1, 1e-12 relative is ample)
+    t, am = kept.transmissibility, kept.apparent_mass
+    for sp, z, z0 in ((kept.t_spread, t, kept.nominal_transmissibility),
+                      (kept.am_spread, am, kept.nominal_apparent_mass)):  # fmt: skip
+        np.testing.assert_allclose(sp.modulus_mean, np.abs(z).mean(0), rtol=1e-12)
+        np.testing.assert_allclose(sp.modulus_sd, np.abs(z).std(0, ddof=1), rtol=1e-10)
+        phi0 = np.unwrap(np.angle(z0), axis=0)
+        ph = phase_samples(z, z0, phi0)
+        np.testing.assert_allclose(sp.phase_mean, ph.mean(0), rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(sp.phase_sd, ph.std(0, ddof=1), rtol=1e-10)
+        np.testing.assert_allclose(sp.mean_response, z.mean(0), rtol=1e-12)
+        np.testing.assert_array_equal(part.t_spread.modulus_sd, kept.t_spread.modulus_sd)
+    # reservoir 0: an empty sample of the right shape; larger than n: every draw
+    none = monte_carlo(m, "alpha", reservoir=0, **kw)
+    assert none.sample_transmissibility.shape == (0, kept.frequency_hz.size, 5)
+    assert none.sample_apparent_mass.shape == (0, kept.frequency_hz.size)
+    every = monte_carlo(m, "alpha", reservoir=50, **kw)
+    np.testing.assert_array_equal(every.sample_transmissibility, kept.transmissibility)
+    assert len(every) == 11 and every[3].transmissibility.shape == (kept.frequency_hz.size, 5)
+
+
+def test_seeds_and_progress(capsys):
+    """An int seed and its SeedSequence give the same draws; a Generator is consumed (the same
+    state twice, the same draws); no seed gives fresh draws. progress=True draws a tqdm bar on
+    stderr counting the draws; the default draws none."""
+    m = fas7()
+    kw = {"n": 5, "frequencies_hz": [20.0], "keep_responses": True}
+    a = monte_carlo(m, "alpha", seed=42, **kw)
+    b = monte_carlo(m, "alpha", seed=np.random.SeedSequence(42), **kw)
+    np.testing.assert_array_equal(a.draws, b.draws)
+    g1 = monte_carlo(m, "alpha", seed=np.random.default_rng(7), **kw)
+    g2 = monte_carlo(m, "alpha", seed=np.random.default_rng(7), **kw)
+    np.testing.assert_array_equal(g1.draws, g2.draws)
+    assert not np.array_equal(g1.draws, a.draws)
+    fresh = [monte_carlo(m, "alpha", **kw).draws for _ in range(2)]
+    assert not np.array_equal(*fresh)
+    capsys.readouterr()
+    monte_carlo(m, "alpha", n=12, seed=0, frequencies_hz=[20.0], progress=True)
+    err = capsys.readouterr().err
+    assert "montecarlo" in err and "/12" in err and "draws" in err
+    monte_carlo(m, "alpha", n=12, seed=0, frequencies_hz=[20.0])
+    assert capsys.readouterr().err == ""
+
+
+def test_monte_carlo_arguments_are_checked(short_fit, sdof_toml):
+    """Each bad argument is one BiodynError naming it."""
+    from biodyn.model import load_model
+
+    m = fas7()
+    cases = [
+        ({"chunk_size": 0}, r"^chunk_size must be a positive integer; got 0$"),
+        ({"chunk_size": 2.5}, r"^chunk_size must be a positive integer; got 2.5$"),
+        ({"reservoir": -1}, r"^reservoir must be an integer >= 0; got -1$"),
+        ({"reservoir": 1.5}, r"^reservoir must be an integer >= 0; got 1.5$"),
+        ({"locations": ("toes", "heel")}, r"heel"),
+    ]
+    for kw, msg in cases:
+        with pytest.raises(BiodynError, match=msg):
+            monte_carlo(m, "alpha", n=3, seed=0, **kw)
+    with pytest.raises(BiodynError, match=r"^the nominal parameters must be one vector$"):
+        monte_carlo(m, np.stack([m.parameters("alpha")] * 2), n=3)
+    # a FitResult: its own model by name, or fit_model= (the same numbers), checked against it
+    ref = monte_carlo(short_fit, n=3, seed=1, frequencies_hz=[20.0])
+    same = monte_carlo(short_fit, n=3, seed=1, frequencies_hz=[20.0], fit_model=fas7())
+    np.testing.assert_array_equal(ref.cov["sd_over_mean"].t_modulus,
+                                  same.cov["sd_over_mean"].t_modulus)  # fmt: skip
+    with pytest.raises(BiodynError, match=r"^the fit's parameters do not match model sdof"):
+        monte_carlo(short_fit, n=3, fit_model=load_model(sdof_toml()))
+    for scale in (-1.0, np.nan):
+        with pytest.raises(BiodynError, match=r"^cov_scale must be a finite number >= 0"):
+            monte_carlo(short_fit, n=3, cov_scale=scale)
+    with pytest.raises(BiodynError, match=r"^n must be an integer >= 2; got 1$"):
+        monte_carlo(short_fit, n=1)
+    # cov_scale 0: every draw is the fitted set
+    zero = monte_carlo(short_fit, n=3, seed=1, frequencies_hz=[20.0], cov_scale=0.0,
+                       keep_responses=True)  # fmt: skip
+    np.testing.assert_array_equal(zero.draws, np.broadcast_to(short_fit.params, zero.draws.shape))
