@@ -40,15 +40,17 @@ HALF_ULP_4 = 0.5e-4 + 1e-12
 
 def _parse_summary(text):
     """The summary as data: {section: {row label: [numbers]}}, the 'overall' lines as
-    {section: {which: (mean, sd)}}, and the header line. Rows are '  label   v1  v2 ...' with the
-    label possibly containing spaces: the trailing tokens that parse as floats are the values."""
+    {section: {which: (mean, sd)}}, the header line and {section: title}. Rows are
+    '  label   v1  v2 ...' with the label possibly containing spaces: the trailing tokens that
+    parse as floats are the values."""
     lines = text.splitlines()
-    head, rows, overall = lines[0], {}, {}
+    head, rows, overall, titles = lines[0], {}, {}, {}
     section = None
     for line in lines[1:]:
         if not line.startswith("  "):
-            section = line.split(":")[0]
+            section, _, title = line.partition(": ")
             rows[section], overall[section] = {}, {}
+            titles[section] = title
             continue
         m = re.fullmatch(r"  overall (\w+): (\S+) \+/- (\S+)", line)
         if m:
@@ -65,7 +67,7 @@ def _parse_summary(text):
         label = " ".join(tokens)
         assert label not in rows[section], f"row {label!r} twice in {section}"
         rows[section][label] = values
-    return head, rows, overall
+    return head, rows, overall, titles
 
 
 def _close(printed, true):
@@ -78,12 +80,15 @@ def test_summary_numbers_parse_back_to_the_statistics():
     from the kept draws (numpy on the full arrays), not taken from the result."""
     m = fas7()
     mc = monte_carlo(m, "alpha", n=23, seed=8, chunk_size=7, keep_responses=True)
-    head, rows, overall = _parse_summary(mc.summary())
+    head, rows, overall, titles = _parse_summary(mc.summary())
     assert head == "Monte Carlo of fas7 about alpha: 23 draws, SD 20 % on 16 parameters"
     # the second line states the phase convention (a note, no numbers)
     note = "phases relative to the nominal response (wrapped), on its unwrapped branch"
     assert rows.pop(note) == {}
     assert set(rows) == {"as_printed", "sd_over_mean", "SD of the relative phase (rad)"}
+    # each estimator's section says what its numbers are (CovTable.unit in words)
+    assert titles["as_printed"] == "eqs 12-19 as printed (sum of squares / sum; not a percentage)"
+    assert titles["sd_over_mean"] == "usual COV = SD / |mean| (fraction)"
     f = mc.frequency_hz
     ti, ai = np.searchsorted(f, COV_T_FREQUENCIES_HZ), np.searchsorted(f, COV_AM_FREQUENCIES_HZ)
     t, am = mc.transmissibility[:, ti], mc.apparent_mass[:, ai]
@@ -274,16 +279,18 @@ def test_draw_defaults_and_memory_estimate():
     draw_parameters(m, p, n=n, seed=0)
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    with memory_budget(peak), pytest.raises(ResourceError, match=r"draws.*draw fewer"):
+    msg = rf"^{n} parameter draws would need about .*; draw fewer, or raise the budget"
+    with memory_budget(peak), pytest.raises(ResourceError, match=msg):
         draw_parameters(m, p, n=n, seed=0)
     with memory_budget(int(1.2 * peak)):
         draw_parameters(m, p, n=n, seed=0)
 
 
 def test_estimators_compute_in_double_precision():
-    """float32 input is evaluated in float64 (the documented FloatArray): values that float32
-    cannot hold exactly squared, compared with the float64 computation to 1e-15 (a float32
-    evaluation differs at 1e-7)."""
+    """float32 input is evaluated in float64 (the documented FloatArray): the float32 sum of these
+    four values is off by 3e-8 relative (1.2e-7 absolute), the float64 evaluation agrees with
+    numpy's on the float64 copy to 1e-15 (the same operations: rounding only; abs=0, as the
+    printed estimator is 3e-8 in size and pytest's default abs 1e-12 would hide everything)."""
     x32 = np.array([1.0001, 1.0003, 0.9999, 1.0007], dtype=np.float32)
     x64 = x32.astype(np.float64)
     for got, ref in (
@@ -294,7 +301,7 @@ def test_estimators_compute_in_double_precision():
         ),
     ):
         assert got.dtype == np.float64
-        assert got == pytest.approx(ref, rel=1e-15)
+        assert got == pytest.approx(ref, rel=1e-15, abs=0)
     ph = phase_samples(np.array([1j]), np.array([1.0 + 0j]), np.float32(0.1))
     assert ph.dtype == np.float64 and ph[0] == pytest.approx(
         np.float64(np.float32(0.1)) + np.pi / 2, rel=1e-15
@@ -407,3 +414,73 @@ def test_monte_carlo_arguments_are_checked(short_fit, sdof_toml):
     zero = monte_carlo(short_fit, n=3, seed=1, frequencies_hz=[20.0], cov_scale=0.0,
                        keep_responses=True)  # fmt: skip
     np.testing.assert_array_equal(zero.draws, np.broadcast_to(short_fit.params, zero.draws.shape))
+
+
+def test_table_without_the_optional_attrs_reads_with_the_defaults():
+    """Only the statistics' attrs are required: a table whose optional attrs are missing (an
+    older file, or attrs trimmed by hand) reads with the documented defaults; a table missing a
+    required one says which and how to keep them."""
+    mc = monte_carlo(fas7(), "alpha", n=3, seed=0, chunk_size=2, frequencies_hz=[20.0])
+    df = mc.to_pandas()
+    optional = ("model_name", "parameter_names", "varied", "sd", "seed", "static_mass_kg",
+                "draws", "chunk_size", "n_chunks", "source", "label", "held_fixed")  # fmt: skip
+    for k in optional:
+        df.attrs.pop(k, None)
+    back = MonteCarloResult.from_pandas(df)
+    assert (back.model_name, back.parameter_names, back.varied, back.seed) == ("", (), (), None)
+    assert np.isnan(back.sd) and np.isnan(back.static_mass_kg)
+    assert (back.chunk_size, back.n_chunks, back.source, back.label, back.held_fixed) == (
+        1000, 1, "relative normal", "", ())  # fmt: skip
+    assert back.draws is None and back.transmissibility is None
+    np.testing.assert_array_equal(back.sample_transmissibility, mc.sample_transmissibility)
+    np.testing.assert_array_equal(back.cov["as_printed"].t_phase, mc.cov["as_printed"].t_phase)
+    del df.attrs["locations"], df.attrs["cov"]
+    with pytest.raises(BiodynError) as err:
+        MonteCarloResult.from_pandas(df)
+    assert str(err.value).startswith(
+        "MonteCarloResult.from_pandas needs the attrs MonteCarloResult.to_pandas writes "
+        "(missing locations, cov); keep them"
+    )
+    assert str(err.value).endswith("read the responses alone with FrequencyResponse.from_pandas")
+
+
+def test_repr_and_notebook_html_show_the_run():
+    """repr names the model, the nominal set, n, the SD in percent and the seed (parsed back);
+    the notebook HTML holds repr as caption and the whole summary, HTML-escaped (read back with
+    the html module)."""
+    import html
+
+    mc = monte_carlo(fas7(), "beta", n=4, sd=0.15, seed=21, frequencies_hz=[20.0])
+    m = re.fullmatch(r"<MonteCarloResult (\S+) about (\S+): (\d+) draws, SD (\S+) %, seed (\d+)>",
+                     repr(mc))  # fmt: skip
+    assert m is not None
+    assert (m[1], m[2], int(m[3]), float(m[4]) / 100, int(m[5])) == ("fas7", "beta", 4, 0.15, 21)
+    no_label = monte_carlo(fas7(), fas7().parameters("beta"), n=2, seed=0, frequencies_hz=[20.0])
+    assert " about given parameters: " in repr(no_label)
+    assert no_label.summary().startswith("Monte Carlo of fas7 about the given parameters: ")
+    page = mc._repr_html_()
+    cap = re.fullmatch(r"<table><caption>(.*)</caption></table><pre>(.*)</pre>", page, re.S)
+    assert cap is not None
+    assert html.unescape(cap[1]) == repr(mc) and "&lt;MonteCarloResult" in cap[1]
+    assert html.unescape(cap[2]) == mc.summary()
+
+
+def test_frequency_grid_limits():
+    """0 Hz is a valid lowest frequency (the static limit), a sub-hertz one too; fmax = fmin is
+    not a grid; each non-finite argument is named; 100000 points is the most allowed."""
+    from biodyn.uncertainty import frequency_grid
+
+    np.testing.assert_array_equal(frequency_grid(0.0, 2.0, 0.5), [0.0, 0.5, 1.0, 1.5, 2.0])
+    np.testing.assert_array_equal(frequency_grid(0.25, 1.0, 0.25), [0.25, 0.5, 0.75, 1.0])
+    # a step that does not divide the span: the last point stays below fmax
+    np.testing.assert_array_equal(frequency_grid(1.0, 2.0, 0.4), [1.0, 1.4, 1.8])
+    assert frequency_grid(0.0, 99_999.0, 1.0).size == 100_000
+    with pytest.raises(BiodynError, match=r"^frequency grid of 100001 points is too fine"):
+        frequency_grid(0.0, 100_000.0, 1.0)
+    with pytest.raises(BiodynError, match=r"need 0 <= fmin < fmax and df > 0; got fmin 5, fmax 5"):
+        frequency_grid(5.0, 5.0, 1.0)
+    finite = r"^frequency grid: fmin, fmax and df must be finite numbers$"
+    for bad in ((np.nan, 10.0, 1.0), (1.0, np.inf, 1.0), (1.0, 10.0, np.nan)):
+        with pytest.raises(BiodynError, match=finite):
+            frequency_grid(*bad)
+    assert frequency_grid().dtype == np.float64 and frequency_grid(1, 3, 1).dtype == np.float64
