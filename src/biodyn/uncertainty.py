@@ -1004,8 +1004,10 @@ def monte_carlo(
         raise BiodynError(f"chunk_size must be a positive integer; got {chunk_size}")
     if int(reservoir) != reservoir or reservoir < 0:
         raise BiodynError(f"reservoir must be an integer >= 0; got {reservoir}")
-    # memory: one chunk's responses (twice, for the statistics) and draws, not n draws
-    per_draw = 2 * 16.0 * f.size * (len(locs) + 1) + 3 * 8.0 * nominal.size
+    # memory: one chunk's responses and draws, not n draws. The peak of a chunk (tracemalloc)
+    # is 2.7 times its complex responses: the responses, the solve's output and the reduction's
+    # moduli and phases; three copies bound it
+    per_draw = 3 * 16.0 * f.size * (len(locs) + 1) + 3 * 8.0 * nominal.size
     check_memory(
         per_draw * min(n, chunk),
         None,

@@ -484,3 +484,59 @@ def test_frequency_grid_limits():
         with pytest.raises(BiodynError, match=finite):
             frequency_grid(*bad)
     assert frequency_grid().dtype == np.float64 and frequency_grid(1, 3, 1).dtype == np.float64
+
+
+def test_static_point_and_a_subset_of_locations():
+    """A grid from 0 Hz: at the static point every draw has T = 1 and phase 0, so the phase
+    estimators are 0 / 0 there; that is NaN at that grid point, without a warning (the suite
+    turns warnings into errors), and the COV tables (20-100 Hz, 4-20 Hz) are unaffected.
+    Two locations asked for: their statistics are those of the full run's columns (same
+    draws; the solve is the same per location, so to rounding, 1e-12)."""
+    m = fas7()
+    kw = {"n": 6, "seed": 4, "frequencies_hz": [0.0, 20.0, 40.0]}
+    full = monte_carlo(m, "beta", **kw)
+    assert full.frequency_hz[0] == 0.0
+    np.testing.assert_allclose(full.t_spread.modulus_mean[0], 1.0, rtol=1e-12)
+    assert np.all(full.t_spread.phase_sd[0] == 0.0)
+    assert all(np.all(np.isfinite(t.t_modulus)) for t in full.cov.values())
+    two = monte_carlo(m, "beta", locations=("toes", "midfoot"), **kw)
+    assert two.locations == ("toes", "midfoot")
+    cols = [m.output_names.index(n) for n in two.locations]
+    for meth in full.cov:
+        np.testing.assert_allclose(two.cov[meth].t_modulus, full.cov[meth].t_modulus[cols],
+                                   rtol=1e-12)  # fmt: skip
+        np.testing.assert_allclose(two.cov[meth].am_phase, full.cov[meth].am_phase, rtol=1e-12)
+
+
+def test_chunk_memory_estimate_covers_the_measured_peak():
+    """The guard estimates one chunk's memory: it must cover the peak tracemalloc measures for a
+    chunk of 1000 fas7 draws on the default grid (2.7 copies of the complex responses; the
+    estimate is three) and not exceed it by more than 25 % (it would refuse work that fits)."""
+    m = fas7()
+    kw = {"n": 1000, "seed": 0, "chunk_size": 1000, "reservoir": 0}
+    tracemalloc.start()
+    monte_carlo(m, "alpha", **kw)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    msg = r"^monte_carlo with chunks of 1000 draws would need about .*; lower chunk_size, or raise"
+    with memory_budget(peak), pytest.raises(ResourceError, match=msg):
+        monte_carlo(m, "alpha", **kw)
+    with memory_budget(int(1.25 * peak)):
+        monte_carlo(m, "alpha", **kw)
+
+
+def test_chunks_of_one_names_and_snapped_cov_frequencies():
+    """Chunks of one draw are allowed (n chunks); a bad grid is named as frequencies_hz; a grid
+    built by accumulating 0.1 Hz steps misses the COV frequencies by rounding (up to 1.4e-12 Hz)
+    and each of them is snapped onto, not added as a second point next to it."""
+    m = fas7()
+    one = monte_carlo(m, "alpha", n=3, seed=0, chunk_size=1, frequencies_hz=[20.0])
+    assert one.n_chunks == 3 and one.chunk_size == 1
+    with pytest.raises(BiodynError, match=r"^frequencies_hz must be non-negative"):
+        monte_carlo(m, "alpha", n=3, frequencies_hz=[-1.0, 20.0])
+    f = np.cumsum(np.full(1000, 0.1))
+    mc = monte_carlo(m, "alpha", n=2, seed=0, frequencies_hz=f)
+    assert mc.frequency_hz.size == f.size
+    for c in (*COV_T_FREQUENCIES_HZ, *COV_AM_FREQUENCIES_HZ):
+        assert np.sum(np.abs(mc.frequency_hz - c) < 1e-6) == 1
+        assert c in mc.frequency_hz
