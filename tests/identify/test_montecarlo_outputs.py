@@ -358,7 +358,7 @@ def test_envelope_sample_is_the_first_draws_across_chunks():
     assert len(every) == 11 and every[3].transmissibility.shape == (kept.frequency_hz.size, 5)
 
 
-def test_seeds_and_progress(capsys):
+def test_seeds_and_progress(capsys, monkeypatch):
     """An int seed and its SeedSequence give the same draws; a Generator is consumed (the same
     state twice, the same draws); no seed gives fresh draws. progress=True draws a tqdm bar on
     stderr counting the draws; the default draws none."""
@@ -374,6 +374,11 @@ def test_seeds_and_progress(capsys):
     fresh = [monte_carlo(m, "alpha", **kw).draws for _ in range(2)]
     assert not np.array_equal(*fresh)
     capsys.readouterr()
+    # no tqdm monitor thread (it would outlive the test, and a process pool forked later from a
+    # process with threads can deadlock)
+    import tqdm
+
+    monkeypatch.setattr(tqdm.tqdm, "monitor_interval", 0)
     monte_carlo(m, "alpha", n=12, seed=0, frequencies_hz=[20.0], progress=True)
     err = capsys.readouterr().err
     assert "montecarlo" in err and "/12" in err and "draws" in err
