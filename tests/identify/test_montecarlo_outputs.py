@@ -545,3 +545,29 @@ def test_chunks_of_one_names_and_snapped_cov_frequencies():
     for c in (*COV_T_FREQUENCIES_HZ, *COV_AM_FREQUENCIES_HZ):
         assert np.sum(np.abs(mc.frequency_hz - c) < 1e-6) == 1
         assert c in mc.frequency_hz
+
+
+def test_keeping_every_response_is_refused_beyond_its_budgets():
+    """Keeping n responses needs n x F x (L + 1) x 16 bytes (complex, the outputs and the
+    apparent mass): 10^7 fas7 draws on the default 99 frequencies are 9.5e10 B = 88.5 GiB. Under
+    a smaller memory budget the memory guard names it; under a larger one the fixed 2 GiB limit
+    of keep_responses does, with the same size."""
+    m = fas7()
+    n, f, locs = 10_000_000, 99, 5
+    need = n * f * (locs + 1) * 16
+    with memory_budget("1G"), pytest.raises(ResourceError) as err:
+        monte_carlo(m, "alpha", n=n, keep_responses=True)
+    msg = re.fullmatch(
+        r"monte_carlo with 10000000 draws kept would need about (\S+) GB of memory, over the "
+        r"budget of 1 GB; drop keep_responses, or raise .*",
+        str(err.value),
+    )
+    assert msg is not None and float(msg[1]) == pytest.approx(need / 2**30, rel=5e-3)
+    with memory_budget("1T"), pytest.raises(BiodynError) as err:
+        monte_carlo(m, "alpha", n=n, keep_responses=True)
+    msg = re.fullmatch(
+        r"keep_responses for 10000000 draws on 99 frequencies needs (\S+) GiB \(limit 2 GiB\); "
+        r"drop keep_responses \(the statistics are reduced as they go\) or lower n",
+        str(err.value),
+    )
+    assert msg is not None and float(msg[1]) == pytest.approx(need / 2**30, abs=0.05)

@@ -224,6 +224,11 @@ def test_phase_difference_is_the_one_wrapped_difference():
     np.testing.assert_allclose(
         phase_difference(a, b), [6.2 - 2 * np.pi, 2 * np.pi - 6.2, 0.3], atol=1e-12
     )
+    # exactly opposite: the product 1 x conj(-1 + 0j) is -1 - 0j, whose angle is -pi; the
+    # convention (-pi, pi] gives +pi, in an array and for scalars, next to ordinary values
+    got = phase_difference(np.array([1 + 0j, 1j]), np.array([-1 + 0j, 1 + 0j]))
+    assert got.dtype == np.float64 and got.tolist() == [np.pi, np.pi / 2]
+    assert float(phase_difference(1 + 0j, -1 + 0j)) == np.pi
 
 
 def _two_locations():
