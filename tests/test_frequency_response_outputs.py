@@ -142,3 +142,41 @@ def test_table_labels_and_defaults():
     # a one-set batch keeps being a batch through its flag
     one = two[:1]
     assert FrequencyResponse.from_pandas(one.to_pandas()).is_batch
+
+
+def test_batched_paths_with_a_subset_of_locations():
+    """Ten sets (the compiled kernel's batch size is 8 or more) in chunks of 3 and in one chunk,
+    two locations asked for: each set's curves equal the single-set solve (numpy path, all
+    locations) at those locations' columns. Different code paths, the same linear algebra:
+    rounding only (1e-12)."""
+    from biodyn.frequency import response_arrays
+
+    m = fas7()
+    rng = np.random.default_rng(3)
+    sets = m.parameters("alpha") * (1 + 0.1 * rng.standard_normal((10, len(m.parameter_names))))
+    locs = ("toes", "midfoot")
+    cols = [m.output_names.index(n) for n in locs]
+    ref_t = np.stack([response_arrays(m, F, p[None])[0][0] for p in sets])
+    ref_am = np.stack([response_arrays(m, F, p[None])[1][0] for p in sets])
+    for chunk in (None, 3):
+        t, am = response_arrays(m, F, sets, locations=locs, chunk_size=chunk)
+        assert t.shape == (10, F.size, 2)
+        np.testing.assert_allclose(t, ref_t[..., cols], rtol=1e-12)
+        np.testing.assert_allclose(am, ref_am, rtol=1e-12)
+
+
+def test_plot_of_a_batch_draws_the_median_phase():
+    """The phase panels of a batch plot show the unwrapped phase of the median response (median
+    of the real and of the imaginary parts), here recomputed with numpy."""
+    m = fas7()
+    sets = np.stack([m.parameters("alpha"), m.parameters("beta"), 1.1 * m.parameters("alpha")])
+    batch = frequency_response(m, F, sets)
+    fig = batch.plot()
+    try:
+        axes = np.asarray(fig.axes).reshape(2, -1)
+        for j, z in ((0, batch.transmissibility[..., 0]), (-1, batch.apparent_mass)):
+            med = np.median(z.real, axis=0) + 1j * np.median(z.imag, axis=0)
+            (curve,) = [ln for ln in axes[1, j].get_lines() if ln.get_label() == "median of 3 sets"]
+            np.testing.assert_allclose(curve.get_ydata(), np.unwrap(np.angle(med)), atol=1e-12)
+    finally:
+        plt.close(fig)
