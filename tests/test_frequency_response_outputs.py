@@ -128,6 +128,8 @@ def test_table_labels_and_defaults():
     t = df[df["quantity"] == "transmissibility"]
     assert len(t) == F.size * len(m.output_names)
     assert df.attrs["batch"] is False
+    full = FrequencyResponse.from_pandas(df)
+    assert full.model_name == "fas7" and full.static_mass_kg == r.static_mass_kg
     for k in ("batch", "model_name", "static_mass_kg"):
         df.attrs.pop(k)
     back = FrequencyResponse.from_pandas(df)
