@@ -158,9 +158,12 @@ _BUILT: dict[str, Any] = {}
 
 
 def build(name: str, tmp: str) -> Any:
-    if name not in _BUILT:
-        _BUILT[name] = CASES[name](tmp)
-    return _BUILT[name]
+    # keyed by the session's folder too: a process that runs the tests again (mutmut forks one
+    # per mutant) must build its results anew, with the code under test, in its own folder
+    key = f"{name}@{tmp}"
+    if key not in _BUILT:
+        _BUILT[key] = CASES[name](tmp)
+    return _BUILT[key]
 
 
 # ----------------------------------------------------------------------------- helpers
