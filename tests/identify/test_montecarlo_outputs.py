@@ -571,3 +571,53 @@ def test_keeping_every_response_is_refused_beyond_its_budgets():
         str(err.value),
     )
     assert msg is not None and float(msg[1]) == pytest.approx(need / 2**30, abs=0.05)
+
+
+def test_plot_on_an_axis_is_the_nominal_and_its_95_percent_band():
+    """MonteCarloResult.plot(ax=...): per location the nominal |T| and the 2.5-97.5 percentile band
+    of the kept draws' |T|, read back from the artists (band edges from the polygon's vertices)."""
+    import matplotlib.pyplot as plt
+
+    from biodyn import frequency_response
+    from biodyn.models import fas7
+    from biodyn.uncertainty import monte_carlo
+
+    m = fas7()
+    f = np.array([5.0, 20.0, 60.0, 90.0])
+    mc = monte_carlo(m, "alpha", n=40, sd=0.2, seed=5, frequencies_hz=f, keep_responses=True)
+    f = mc.frequency_hz  # the grid plus the COV frequencies of the study
+    # the draws' moduli from an independent solve of the kept draws
+    mod = np.abs(frequency_response(m, f, mc.draws).transmissibility)  # (R, F, L)
+    lo, hi = np.percentile(mod, [2.5, 97.5], axis=0)
+    nominal = np.abs(frequency_response(m, f, "alpha").transmissibility)
+    fig, ax = plt.subplots()
+    try:
+        assert mc.plot(ax=ax) is fig
+        lines, bands = ax.get_lines(), ax.collections
+        assert [ln.get_label() for ln in lines] == list(mc.locations) and len(bands) == len(lines)
+        for i, (line, band) in enumerate(zip(lines, bands, strict=True)):
+            np.testing.assert_array_equal(line.get_xdata(), f)
+            # two solves of the same vector agree to rounding (1e-12 relative, tests/reference)
+            np.testing.assert_allclose(line.get_ydata(), nominal[:, i], rtol=1e-10)
+            v = band.get_paths()[0].vertices
+            for k, fk in enumerate(f):
+                ys = v[np.isclose(v[:, 0], fk, rtol=0, atol=1e-9), 1]
+                np.testing.assert_allclose([ys.min(), ys.max()], [lo[k, i], hi[k, i]], rtol=1e-10)
+            assert np.allclose(band.get_facecolor()[0][:3], matplotlib_rgb(line.get_color()))
+        assert ax.get_xlabel() == "frequency (Hz)"
+        assert ax.get_ylabel() == "|transmissibility| (nominal, 95 % band)"
+        assert ax.get_title() == "fas7 alpha: 40 draws, SD 20 %"
+    finally:
+        plt.close(fig)
+    # without an axis: the paper's Figures 4-5, titled with the study
+    fig = mc.plot()
+    try:
+        assert "fas7: 40 Monte Carlo draws about alpha, SD 20 %" in fig.texts[0].get_text()
+    finally:
+        plt.close(fig)
+
+
+def matplotlib_rgb(color):
+    from matplotlib.colors import to_rgb
+
+    return to_rgb(color)
