@@ -55,6 +55,8 @@ __all__ = [
     "ATTRS_PREFIX",
     "BatchMixin",
     "ResultMixin",
+    "axes_or_new",
+    "html_table",
     "json_key_attribute",
     "read_csv",
     "require_pandas",
@@ -159,6 +161,25 @@ def read_csv(path: str | Path) -> Any:
     return df
 
 
+def html_table(caption: str, rows: list[tuple[str, str]]) -> str:
+    """A two-column HTML table (label, text) with a caption: the ``_repr_html_`` of results."""
+    body = "".join(
+        f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+        f"<td style='text-align:left'>{html.escape(v)}</td></tr>"
+        for k, v in rows
+    )
+    return f"<table><caption>{html.escape(caption)}</caption>{body}</table>"
+
+
+def axes_or_new(ax: Any, figsize: tuple[float, float] = (7, 3.6)) -> Any:
+    """The axis a result's ``plot(ax=...)`` draws on: ``ax``, or one of a new figure."""
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=figsize)
+    return ax
+
+
 class ResultMixin:
     """Short repr, ``summary()`` (a str), ``_repr_html_`` and pandas helpers."""
 
@@ -180,12 +201,7 @@ class ResultMixin:
         return f"<{self._title()}: {inner}>" if inner else f"<{self._title()}>"
 
     def _repr_html_(self) -> str:
-        body = "".join(
-            f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
-            f"<td style='text-align:left'>{html.escape(v)}</td></tr>"
-            for k, v in self._summary_rows()
-        )
-        return f"<table><caption>{html.escape(self._title())}</caption>{body}</table>"
+        return html_table(self._title(), self._summary_rows())
 
 
 class BatchMixin:

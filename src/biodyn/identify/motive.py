@@ -59,7 +59,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import BiodynError, DataFileError
 from ..gait import GaitEvents, GaitSchedule, detect_events
 from ..model.model import STANDARD_GRAVITY
-from ..results import json_key_attribute
+from ..results import axes_or_new, json_key_attribute
 from ..time import SwitchedSystem, periodic_response
 from .motive_forms import (
     FORMS,
@@ -646,9 +646,9 @@ class MotiveFit:
         the gait cycle (``kind="motive_force"``), on ``ax`` (a new figure if None); returns
         the figure. The full figures are :func:`biodyn.plots.walk.plot_fit` and
         :func:`~biodyn.plots.walk.plot_force_profiles_gait`."""
-        from .motive_table import _axes, draw_motive
+        from .motive_table import draw_motive
 
-        return draw_motive(_axes(ax), self.to_pandas(), kind, title)
+        return draw_motive(axes_or_new(ax), self.to_pandas(), kind, title)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain numbers for reports and JSON (what ``summary()`` returned before issue 10)."""

@@ -43,7 +43,7 @@ from ..errors import BiodynError, DataFileError
 from ..gait import GaitEvents, detect_events
 from ..io.grf import GroundForceRecord
 from ..model.model import STANDARD_GRAVITY
-from ..results import json_key_attribute
+from ..results import axes_or_new, html_table, json_key_attribute
 from ..time import SwitchedSystem
 from .motive import (
     DEFAULT_MAX_FORCE_BW,
@@ -249,7 +249,7 @@ class RecordAnalysis:
         """R^2 of each stride's fit and of its prediction of the next stride, on ``ax`` (a new
         figure if None); returns the figure. The two-panel figure with the RMS errors is
         :func:`biodyn.plots.walk.plot_strides`."""
-        return draw_strides(_axes(ax), self.to_pandas())
+        return draw_strides(axes_or_new(ax), self.to_pandas())
 
     def to_dict(self) -> dict[str, Any]:
         """The numbers ``biodyn motive-forces --json`` prints (plain JSON values).
@@ -373,14 +373,6 @@ def _plain(x: Any) -> Any:
     raise TypeError(f"not JSON serializable: {type(x).__name__}")
 
 
-def _axes(ax: Any) -> Any:
-    if ax is None:
-        import matplotlib.pyplot as plt
-
-        _, ax = plt.subplots(figsize=(7, 3.6))
-    return ax
-
-
 def draw_strides(ax: Any, df: Any) -> Any:
     """Per-stride R^2 of the fit and of the next-stride prediction (a table of
     :meth:`RecordAnalysis.to_pandas`) on ``ax``."""
@@ -413,8 +405,6 @@ def record_repr(d: dict[str, Any]) -> str:
 
 def record_html(d: dict[str, Any]) -> str:
     """A small HTML table of a record analysis' main numbers."""
-    import html
-
     rows = [
         ("record", str(d.get("grf") or "")),
         ("strides", str(d["n_strides"])),
@@ -424,11 +414,7 @@ def record_html(d: dict[str, Any]) -> str:
         ("largest motive force", f"{d['max_motive_force_over_body_weight']:.2f} body weights"),
         ("body mass used", f"{d['body_mass_kg']:.1f} kg"),
     ]
-    body = "".join(
-        f"<tr><th style='text-align:left'>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>"
-        for a, b in rows
-    )
-    return f"<table><caption>RecordAnalysis</caption>{body}</table>"
+    return html_table("RecordAnalysis", rows)
 
 
 class RecordAnalysisTable:
@@ -478,7 +464,7 @@ class RecordAnalysisTable:
 
     def plot(self, ax: Any = None) -> Any:
         """As :meth:`RecordAnalysis.plot`."""
-        return draw_strides(_axes(ax), self._df)
+        return draw_strides(axes_or_new(ax), self._df)
 
     def __repr__(self) -> str:
         return record_repr(self._dict)

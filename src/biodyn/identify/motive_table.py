@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import BiodynError
-from ..results import require_pandas
+from ..results import axes_or_new, html_table, require_pandas
 
 if TYPE_CHECKING:
     from .motive import MotiveFit
@@ -94,11 +94,7 @@ def motive_html(d: dict[str, Any], text: str) -> str:
         ("largest motive force", f"{d['max_motive_force_over_body_weight']:.2f} body weights"),
         ("force bound active", str(d["bound_active"])),
     ]
-    body = "".join(
-        f"<tr><th style='text-align:left'>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>"
-        for k, v in rows
-    )
-    return f"<table><caption>MotiveFit</caption>{body}</table><pre>{html.escape(text)}</pre>"
+    return f"{html_table('MotiveFit', rows)}<pre>{html.escape(text)}</pre>"
 
 
 def motive_fit_table(fit: MotiveFit, n: int = 241) -> Any:
@@ -203,14 +199,6 @@ def draw_motive(ax: Any, df: Any, kind: str, title: str | None = None) -> Any:
     return ax.figure
 
 
-def _axes(ax: Any) -> Any:
-    if ax is None:
-        import matplotlib.pyplot as plt
-
-        _, ax = plt.subplots(figsize=(7, 3.6))
-    return ax
-
-
 class MotiveFitTable:
     """A :class:`~biodyn.identify.motive.MotiveFit` read back from its table.
 
@@ -277,7 +265,7 @@ class MotiveFitTable:
     def plot(self, ax: Any = None, *, kind: str = "ground_force", title: str | None = None) -> Any:
         """Measured and fitted ground force over the period (``kind="ground_force"``), or the
         motive forces in body weights over the gait cycle (``kind="motive_force"``)."""
-        return draw_motive(_axes(ax), self._df, kind, title)
+        return draw_motive(axes_or_new(ax), self._df, kind, title)
 
     def __repr__(self) -> str:
         return motive_repr(self._dict)
