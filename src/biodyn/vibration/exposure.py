@@ -517,26 +517,52 @@ class ExposureResult(ResultMixin):
             record_source=str(a.get("record_source", "")),
         )
 
-    def plot(self, ax: Any = None) -> Any:
-        """Bar chart of a_w and MTVV per location (title: model, set and record)."""
+    def plot(self, ax: Any = None, *, label: str = "", compare: Any = None, **style: Any) -> Any:
+        """Bar chart of a_w and MTVV per location (title: model, set and record).
+
+        The same keywords work with and without ``ax``: ``label`` prefixes the bar labels
+        (and follows the model's name in the title), ``style`` (``color``, ``alpha``,
+        ``hatch``...) goes to the bars. With ``compare`` (other ``ExposureResult`` objects, a
+        list or a mapping name -> result, same locations and weighting): the sets side by
+        side instead, a_w and MTVV per location on one shared y-scale, one bar per set
+        (:func:`biodyn.plots.vibration.plot_exposure_compare`; with ``ax``, a_w on it); this
+        result is named by its ``params_label``. Returns a :class:`~biodyn.plots.handle.Plot`.
+        """
         import matplotlib.pyplot as plt
 
+        from biodyn.plots.handle import as_plot
+
+        prefix = f"{label} " if label else ""
+        if compare is not None:
+            from biodyn.plots.vibration import plot_exposure_compare
+
+            fig = plot_exposure_compare(self._named_sets(compare), ax=ax, prefix=prefix, **style)
+            return as_plot(fig if ax is None else ax)
         if ax is None:
             _, ax = plt.subplots(figsize=(7, 3.6), layout="constrained")
         x = np.arange(len(self.locations))
-        ax.bar(x - 0.2, self.rms_ms2, 0.4, label="$a_w$ (r.m.s.)")
-        ax.bar(x + 0.2, self.mtvv_ms2, 0.4, label="MTVV (1 s)")
+        ax.bar(x - 0.2, self.rms_ms2, 0.4, **{"label": f"{prefix}$a_w$ (r.m.s.)", **style})
+        ax.bar(x + 0.2, self.mtvv_ms2, 0.4, **{"label": f"{prefix}MTVV (1 s)", **style})
         ax.set_xticks(x, self.locations)
         ax.set_ylabel(f"{self.weighting}-weighted acceleration (m/s$^2$)")
         rec = Path(self.record_source.split(":")[0]).name if self.record_source else "record"
         synthetic = " (SYNTHETIC record)" if "synthetic" in self.record_source.lower() else ""
-        ax.set_title(
-            f"{self.model_name} {self.params_label}: exposure to {rec}{synthetic}", fontsize=9
-        )
+        head = f"{self.model_name} {label or self.params_label}".strip()
+        ax.set_title(f"{head}: exposure to {rec}{synthetic}", fontsize=9)
         ax.legend(fontsize=8)
-        from biodyn.plots.handle import as_plot
-
         return as_plot(ax)
+
+    def _named_sets(self, compare: Any) -> list[tuple[str, ExposureResult]]:
+        """``(name, result)`` of this result and of ``compare`` (see :meth:`plot`)."""
+        if isinstance(compare, ExposureResult):
+            compare = [compare]
+        extra = compare.items() if isinstance(compare, dict) else [(None, r) for r in compare]
+        out: list[tuple[str, ExposureResult]] = [(self.params_label or "model", self)]
+        for name, r in extra:
+            if not isinstance(r, ExposureResult):
+                raise BiodynError(f"compare takes ExposureResult objects; got {type(r).__name__}")
+            out.append((str(name) if name is not None else r.params_label or f"set {len(out)}", r))
+        return out
 
 
 @api_checks(one_set=("params",))
