@@ -19,7 +19,7 @@ from biodyn.model import Model, add_layer, load_model
 from biodyn.model.control import to_control
 from biodyn.model.parameters import Parameters
 from biodyn.uncertainty import sensitivity
-from biodyn.uncertainty.montecarlo import MonteCarloResult, monte_carlo
+from biodyn.uncertainty.montecarlo import MonteCarloResult, MonteCarloSets, monte_carlo
 from biodyn.vibration.exposure import ExposureResult, exposure, foot_acceleration, read_acceleration
 from biodyn.vibration.frequency import FrequencyResponse, frequency_response
 from biodyn.vibration.modal import ModalResult, modes
@@ -37,6 +37,7 @@ __all__ = [
     "Model",
     "ModelFileError",
     "MonteCarloResult",
+    "MonteCarloSets",
     "ParameterError",
     "Parameters",
     "PopulationResult",

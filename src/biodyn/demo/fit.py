@@ -27,7 +27,7 @@ def fit_demo(out: Path) -> list[str]:
     path = Path(str(resources.files("biodyn.data").joinpath("fas7_synthetic_beta.csv")))
     curves = read_curves(path, model.output_names)
     result = fit(model, curves, "beta", seed=0)
-    mc = monte_carlo(model, result.params, n=100, sd=0.2, seed=0, label="fit")
+    mc = monte_carlo(model, result.parameters, n=100, sd=0.2, seed=0, label="fit")
     save_figure(plot_fit(result, model, curves), out / "fas7_fit_beta.png")
     save_figure(plot_monte_carlo(mc, curves), out / "fas7_montecarlo_fit.png")
     save_figure(plot_cov(mc), out / "fas7_cov_sd_over_mean_fit.png")

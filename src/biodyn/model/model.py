@@ -229,8 +229,10 @@ class Model:
         """A named parameter set, or a parameter file, as :class:`Parameters` (default set: None).
 
         The result is a read-only vector in ``parameter_names`` order that also knows names,
-        units, bounds and sources: ``p["k_e"]``, ``p.replace(k_e=2e4)``, ``dict(p)``. A path
-        (a ``.toml`` name or an existing file) reads a complete parameter file.
+        units, bounds and sources: ``p["k_e"]``, ``p.replace(k_e=2e4)``, ``dict(p)``. Writing
+        into it (``p["k_e"] = x``, ``p[3] = x``, ``p *= 2``) raises a ParameterError that
+        points to ``replace``; ``np.array(p)`` is a plain copy to write into. A path (a
+        ``.toml`` name or an existing file) reads a complete parameter file.
         """
         if name is None:
             if self.default_set is None:

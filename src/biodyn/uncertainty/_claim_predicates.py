@@ -31,7 +31,7 @@ from biodyn.uncertainty._claim_types import (
     _Set,
     local_maxima,
 )
-from biodyn.uncertainty.montecarlo import monte_carlo
+from biodyn.uncertainty.montecarlo import MonteCarloResult, monte_carlo
 from biodyn.uncertainty.phase import restricted_cov
 from biodyn.vibration.energy import modal_energy, peak_energy
 from biodyn.vibration.frequency import displacements, frequency_response
@@ -422,6 +422,7 @@ def _cov_cells(mc: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
 
 def _monte_carlo(s: _Set, role: str, n: int, seed: int) -> list[Claim]:
     mc = monte_carlo(s.m, s.p, n=n, sd=0.2, seed=seed)
+    assert isinstance(mc, MonteCarloResult)  # one vector: one study (typed for an array's ndim)
     f = mc.frequency_hz
     band = (f >= 10.0) & (f <= 100.0)
     sd = mc.t_spread.modulus_sd[band].mean(axis=0)  # per location

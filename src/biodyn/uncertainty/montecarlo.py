@@ -62,7 +62,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, overload
+from typing import TYPE_CHECKING, Any, cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -106,7 +106,15 @@ from biodyn.uncertainty.mc_stats import (
 from biodyn.vibration.frequency import response_arrays, static_mass
 
 if TYPE_CHECKING:
+    import os
+
     from biodyn.fitting.identification import FitResult
+    from biodyn.model.parameters import Parameters
+
+    # one parameter set as ``params`` takes it, and several (the overloads of monte_carlo);
+    # a mapping name -> number is refused (model.parameter_vector converts it)
+    _OneSet = str | os.PathLike[str] | Parameters | Sequence[float]
+    _SeveralSets = Sequence[_OneSet] | Mapping[str, _OneSet]
 
 __all__ = [
     "COV_AM_FREQUENCIES_HZ",
@@ -152,10 +160,59 @@ class _Grid:
     chunk: int
 
 
+# What the runtime returns (``_several_sets``), case by case; tests/uncertainty/
+# test_montecarlo_overloads.py runs each case. A fit: one study (its covariance), always.
 @overload
 def monte_carlo(
-    model: Model | FitResult,
-    params: list[Any] | tuple[Any, ...] | Mapping[str, Any],
+    model: FitResult,
+    params: Any = ...,
+    n: int = ...,
+    sd: float = ...,
+    seed: Any = ...,
+    *,
+    names: Sequence[str] | None = ...,
+    label: str | None = ...,
+    frequencies_hz: ArrayLike | None = ...,
+    locations: Sequence[str] | str | None = ...,
+    chunk_size: int | None = ...,
+    executor: Executor | None = ...,
+    keep_responses: bool = ...,
+    reservoir: int = ...,
+    progress: bool = ...,
+    fit_model: Model | None = ...,
+    cov_scale: float = ...,
+) -> MonteCarloResult: ...
+
+
+# One set: a name, a file, a Parameters, a vector of numbers (a list of numbers is one vector).
+# A str is also a Sequence[str] (the next overload's type): this one, first, takes it.
+@overload
+def monte_carlo(  # type: ignore[overload-overlap]
+    model: Model,
+    params: _OneSet | None = ...,
+    n: int = ...,
+    sd: float = ...,
+    seed: Any = ...,
+    *,
+    names: Sequence[str] | None = ...,
+    label: str | None = ...,
+    frequencies_hz: ArrayLike | None = ...,
+    locations: Sequence[str] | str | None = ...,
+    chunk_size: int | None = ...,
+    executor: Executor | None = ...,
+    keep_responses: bool = ...,
+    reservoir: int = ...,
+    progress: bool = ...,
+    fit_model: Model | None = ...,
+    cov_scale: float = ...,
+) -> MonteCarloResult: ...
+
+
+# Several sets: a list or tuple of sets, a mapping name -> set.
+@overload
+def monte_carlo(
+    model: Model,
+    params: _SeveralSets,
     n: int = ...,
     sd: float = ...,
     seed: Any = ...,
@@ -174,10 +231,11 @@ def monte_carlo(
 ) -> MonteCarloSets: ...
 
 
+# A NumPy array: its ndim decides (1: one study, 2: one per row).
 @overload
 def monte_carlo(
-    model: Model | FitResult,
-    params: ArrayLike | str | None = ...,
+    model: Model,
+    params: ArrayLike,
     n: int = ...,
     sd: float = ...,
     seed: Any = ...,
@@ -193,7 +251,7 @@ def monte_carlo(
     progress: bool = ...,
     fit_model: Model | None = ...,
     cov_scale: float = ...,
-) -> MonteCarloResult: ...
+) -> MonteCarloResult | MonteCarloSets: ...
 
 
 @api_checks(model=("Model", "FitResult"), ints={"n": 2})
@@ -279,13 +337,15 @@ def monte_carlo(
                 "(a mapping {name: set} gives names of your own)"
             )
         arr, set_names = several
+        # each row is one vector of a Model's parameters (a fit is one study), so one study
+        # each: the casts say so to the overloads (which cannot read an array's ndim)
         return MonteCarloSets(
             tuple(
-                monte_carlo(model, row, n, sd, seed, names=names, label=name,
-                            frequencies_hz=frequencies_hz, locations=locations,
-                            chunk_size=chunk_size, executor=executor,
-                            keep_responses=keep_responses, reservoir=reservoir,
-                            progress=progress)
+                cast(MonteCarloResult, monte_carlo(
+                    cast(Model, model), row, n, sd, seed, names=names, label=name,
+                    frequencies_hz=frequencies_hz, locations=locations,
+                    chunk_size=chunk_size, executor=executor,
+                    keep_responses=keep_responses, reservoir=reservoir, progress=progress))
                 for row, name in zip(arr, set_names, strict=True)
             ),
             set_names,
