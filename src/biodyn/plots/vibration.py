@@ -125,7 +125,8 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
     ax.fill_between(
         [xmin - 0.02, xmax + 0.02], base_y - 0.008, base_y, color="0.85", hatch="///", lw=0
     )
-    _draw_elements(ax, model, where, mats, base_y)
+    labels = _draw_elements(ax, model, where, mats, base_y)
+    _spread_labels(ax, labels, _LABEL_SPOTS)
     for o in model.outputs:
         ax.plot(*model.point(o.point).position, "x", color="tab:red", ms=7, mew=2, zorder=5)
     ax.set_aspect("equal")
@@ -146,8 +147,10 @@ def _draw_elements(
     where: Callable[[str], np.ndarray],
     mats: Mapping[str, tuple[float, float]],
     base_y: float,
-) -> None:
-    """Every element as a thin line (dashed: standard linear solid) labelled with its name."""
+) -> list[Any]:
+    """Every element as a thin line (dashed: standard linear solid) labelled with its name;
+    returns the labels (for :func:`_spread_labels`)."""
+    labels = []
     for e in model.elements:
         ends = [where(r) for r in e.between]
         bases = [isinstance(model.body(r.partition("@")[0]), Base) for r in e.between]
@@ -163,14 +166,43 @@ def _draw_elements(
         style = "--" if isinstance(e, StandardLinearSolid) else "-"
         ax.plot(*np.c_[ends[0], ends[1]], style, lw=1.2, color="tab:blue", zorder=1,
                 gid=f"element:{e.name}")  # fmt: skip
-        ax.annotate(
+        labels.append(ax.annotate(
             e.name,
             (ends[0] + ends[1]) / 2,
             textcoords="offset points",
             xytext=(4, 0),
             color="tab:blue",
             fontsize=9,
-        )
+        ))  # fmt: skip
+    return labels
+
+
+#: where an element's label may go, beside the middle of its line (offset points, alignment)
+_LABEL_SPOTS = (
+    ((4, 0), "left"), ((-4, 0), "right"), ((4, 7), "left"), ((-4, 7), "right"),
+    ((4, -9), "left"), ((-4, -9), "right"), ((0, 10), "center"), ((0, -14), "center"),
+    ((10, 12), "left"), ((-10, 12), "right"), ((10, -16), "left"), ((-10, -16), "right"),
+)  # fmt: skip
+
+
+def _spread_labels(ax: Any, movable: Sequence[Any], spots: Sequence[Any]) -> None:
+    """Move each label of ``movable`` to the first of ``spots`` (offset points, alignment)
+    where its box overlaps no other text of ``ax`` (the labels a mat brings close together:
+    "e" under "rearfoot"); a label with no free spot keeps the first. Needs the figure's
+    renderer (any Agg canvas; elsewhere the labels stay where they are)."""
+    try:
+        renderer = ax.figure.canvas.get_renderer()
+    except AttributeError:
+        return
+    boxes = [t.get_window_extent(renderer) for t in ax.texts if t not in movable]
+    for t in movable:
+        for offset, ha in [*spots, spots[0]]:  # the last try: back to the first spot
+            t.xyann = offset
+            t.set_horizontalalignment(ha)
+            box = t.get_window_extent(renderer)
+            if not any(box.overlaps(b) for b in boxes):
+                break
+        boxes.append(box)
 
 
 def _mat_spans(model: Model, where: Callable[[str], np.ndarray]) -> dict[str, tuple[float, float]]:
