@@ -228,11 +228,13 @@ class Model:
     def parameters(self, name: str | os.PathLike[str] | None = None) -> Parameters:
         """A named parameter set, or a parameter file, as :class:`Parameters` (default set: None).
 
-        The result is a read-only vector in ``parameter_names`` order that also knows names,
-        units, bounds and sources: ``p["k_e"]``, ``p.replace(k_e=2e4)``, ``dict(p)``. Writing
-        into it (``p["k_e"] = x``, ``p[3] = x``, ``p *= 2``) raises a ParameterError that
-        points to ``replace``; ``np.array(p)`` is a plain copy to write into. A path (a
-        ``.toml`` name or an existing file) reads a complete parameter file.
+        The result is a vector in ``parameter_names`` order that also knows names, units,
+        bounds and sources: ``p["k_e"]``, ``p.replace(k_e=2e4)``, ``dict(p)``. Each call gives
+        a fresh object, writable by position like the plain vectors of earlier versions
+        (``p[3] = x`` changes that object only, and not its sources); by name it is immutable:
+        ``p["k_e"] = x`` raises a ParameterError pointing to ``p.replace(k_e=x)``, which keeps
+        the sources right. A path (a ``.toml`` name or an existing file) reads a complete
+        parameter file.
         """
         if name is None:
             if self.default_set is None:

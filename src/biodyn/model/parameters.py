@@ -196,12 +196,10 @@ class Parameters(np.ndarray, metaclass=_ParametersType):
     becomes ``"user"`` unless given), ``dict(p)`` a plain name -> value mapping. It is also a
     1-D float array in ``parameter_names`` order, so it goes wherever a parameter
     vector goes (``np.asarray(p)``, ``p * 1.1``, ``np.stack([p, q])`` give plain arrays, and a
-    batch of shape ``(n_sets, n_params)`` runs at full speed). Integer and slice reading is
-    that of the array. A ``Parameters`` is read-only, like the results: writing into it by name
-    (``p["k_e"] = x``), by position (``p[3] = x``) or in place (``p *= 1.1``) raises a
-    :class:`~biodyn.errors.ParameterError` that names :meth:`replace`, which gives a copy with
-    the changed values' sources right (a write in place would leave a source saying "Table 1"
-    beside a value that is not). For a plain vector to write into: ``v = np.array(p)``.
+    batch of shape ``(n_sets, n_params)`` runs at full speed). Integer and slice indexing are
+    those of the array. Every call of ``model.parameters`` gives a fresh object, so writing
+    into it (``p[3] = ...``, as into the plain vectors of earlier versions) changes nothing
+    else; use :meth:`replace` to keep the sources right.
 
     Build one with :meth:`biodyn.model.Model.parameters` or :meth:`Parameters.from_values`.
 
@@ -270,10 +268,9 @@ class Parameters(np.ndarray, metaclass=_ParametersType):
     # numpy operations give plain arrays: a product or a stack is no longer a named set
     def __array_ufunc__(self, ufunc: Any, method: str, *inputs: Any, **kwargs: Any) -> Any:
         args = [np.asarray(x) if isinstance(x, Parameters) else x for x in inputs]
-        if any(isinstance(x, Parameters) for x in kwargs.get("out", ())):
-            raise ParameterError(
-                f"Parameters are read-only; {ufunc.__name__} cannot write into them in place: "
-                "use q = p * x (a plain array) or p.replace(name=value)"
+        if "out" in kwargs:
+            kwargs["out"] = tuple(
+                np.asarray(x) if isinstance(x, Parameters) else x for x in kwargs["out"]
             )
         return getattr(ufunc, method)(*args, **kwargs)
 
@@ -335,25 +332,14 @@ class Parameters(np.ndarray, metaclass=_ParametersType):
         return np.asarray(self)[key]
 
     def __setitem__(self, key: Any, value: Any) -> None:
-        """Refused: Parameters are read-only (by name and by position); :meth:`replace` gives
-        a copy with the changed values' sources right, ``np.array(p)`` a plain vector."""
+        """By name: refused (Parameters are immutable by name; :meth:`replace` gives a copy
+        with the source right). By position (``p[3] = ...``): this copy's array only."""
         if isinstance(key, str):
             raise ParameterError(
                 f"Parameters are immutable by name; use p = p.replace({key}={value!r})"
                 " (a copy whose source for the changed value says who changed it)"
             )
-        try:
-            hit = [self.names[int(i)] for i in np.arange(len(self.names))[key].ravel()]
-        except (IndexError, TypeError, ValueError):
-            hit = []
-        at = f"p[{key}]" if isinstance(key, int | np.integer) else "those positions"
-        at = "that position" if at == "those positions" and len(hit) == 1 else at
-        what = f" {at} {'is' if len(hit) == 1 else 'are'} {', '.join(hit)};" if hit else ""
-        edit = ", ".join(f"{n}=..." for n in hit) if hit else "name=value"
-        raise ParameterError(
-            f"Parameters are read-only;{what} use p = p.replace({edit}) (a copy with the "
-            "sources right), or v = np.array(p) for a plain vector to write into"
-        )
+        super().__setitem__(key, value)
 
     #: what ``dir(p)`` shows: the named-set surface, then the few array attributes it is used by
     _DIR = (
