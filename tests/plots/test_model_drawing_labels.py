@@ -29,10 +29,12 @@ MODELS = {
 }
 
 
-def _overlaps(fig) -> list[tuple[str, str]]:
+def _overlaps(fig, gap_points: float = 0.0) -> list[tuple[str, str]]:
+    """Pairs of labels closer than ``gap_points`` (0: overlapping boxes)."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
-    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in fig.axes[0].texts]
+    pad = gap_points / 2 * fig.dpi / 72
+    boxes = [(t.get_text(), t.get_window_extent(renderer).padded(pad)) for t in fig.axes[0].texts]
     return [(a, b) for (a, ba), (b, bb) in itertools.combinations(boxes, 2) if ba.overlaps(bb)]
 
 
@@ -42,6 +44,7 @@ def test_no_two_labels_overlap(name, dpi):
     fig = plot_model(MODELS[name])
     fig.set_dpi(dpi)
     assert _overlaps(fig) == []
+    assert _overlaps(fig, gap_points=1.0) == []  # not touching either (the issue's "touches")
     plt.close(fig)
 
 

@@ -187,19 +187,20 @@ _LABEL_SPOTS = (
 
 def _spread_labels(ax: Any, movable: Sequence[Any], spots: Sequence[Any]) -> None:
     """Move each label of ``movable`` to the first of ``spots`` (offset points, alignment)
-    where its box overlaps no other text of ``ax`` (the labels a mat brings close together:
-    "e" under "rearfoot"); a label with no free spot keeps the first. Needs the figure's
-    renderer (any Agg canvas; elsewhere the labels stay where they are)."""
+    where its box, 1.5 points wider on each side, overlaps no other text of ``ax`` (the labels
+    a mat brings close together: "e" under "rearfoot"); a label with no free spot keeps the
+    first. Needs the figure's renderer (any Agg canvas; elsewhere the labels stay put)."""
     try:
         renderer = ax.figure.canvas.get_renderer()
     except AttributeError:
         return
-    boxes = [t.get_window_extent(renderer) for t in ax.texts if t not in movable]
+    pad = 1.5 * ax.figure.dpi / 72  # 1.5 points apart: not touching either
+    boxes = [t.get_window_extent(renderer).padded(pad) for t in ax.texts if t not in movable]
     for t in movable:
         for offset, ha in [*spots, spots[0]]:  # the last try: back to the first spot
             t.xyann = offset
             t.set_horizontalalignment(ha)
-            box = t.get_window_extent(renderer)
+            box = t.get_window_extent(renderer).padded(pad)
             if not any(box.overlaps(b) for b in boxes):
                 break
         boxes.append(box)
