@@ -92,7 +92,7 @@ def test_plot_overlays_the_sets(both):
 
     plt.close("all")
     fig, ax = plt.subplots()
-    assert both.plot(ax=ax) is fig and plt.get_fignums() == [fig.number]
+    assert both.plot(ax=ax).figure is fig and plt.get_fignums() == [fig.number]
     # every set's nominal |T| is on the axis (compared with the one-set study's own numbers)
     ys = [np.asarray(line.get_ydata()) for line in ax.lines]
     for name in both.set_names:

@@ -164,7 +164,10 @@ def plot_monte_carlo_compare(
     studies: Mapping[str, MonteCarloResult], curves: MeasuredCurves | None = None, **kwargs: Any
 ) -> Any:
     """Several Monte Carlo studies overlaid (``{set name: result}``): each set's nominal
-    curves and its 2.5-97.5 percentile envelope in the set's colour, the data in grey."""
+    curves and its 2.5-97.5 percentile envelope in the set's colour, the data in grey
+    (keyword ``prefix``: a text before each nominal line's label; the other keywords go to
+    :func:`~biodyn.plots.vibration.plot_frequency_response`)."""
+    prefix = str(kwargs.pop("prefix", ""))
     measured = sd = None
     first = next(iter(studies.values()))
     if curves is not None:
@@ -174,7 +177,7 @@ def plot_monte_carlo_compare(
         bands=[mc.response() for mc in studies.values()],
         measured=measured,
         measured_sd=sd,
-        labels=[f"nominal ({name})" for name in studies],
+        labels=[f"{prefix}nominal ({name})" for name in studies],
         **kwargs,
     )
     spread = f"SD {100 * first.sd:g} %" if np.isfinite(first.sd) else "from the fit's covariance"

@@ -133,15 +133,20 @@ class MonteCarloSets(BatchMixin, ResultMixin):
         ds.attrs["biodyn_result"] = "MonteCarloSets"
         return ds
 
-    def plot(self, ax: Any = None, **kwargs: Any) -> Any:
+    def plot(self, ax: Any = None, *, label: str = "", **kwargs: Any) -> Any:
         """Every set's nominal curves and 2.5-97.5 % envelope overlaid, one colour per set
         (:func:`biodyn.plots.fitting.plot_monte_carlo_compare`); with ``ax``, each set's
-        nominal magnitudes on that axis. Returns the Figure."""
+        nominal magnitudes on that axis. ``label`` prefixes the line labels, the other
+        keywords (``log_frequency``...) go to the plot. Returns a
+        :class:`~biodyn.plots.handle.Plot`."""
+        from biodyn.plots.handle import as_plot
+
+        prefix = f"{label} " if label else ""
         if ax is None:
             from biodyn.plots.fitting import plot_monte_carlo_compare
 
-            return plot_monte_carlo_compare(dict(self.items()), **kwargs)
+            return as_plot(plot_monte_carlo_compare(dict(self.items()), prefix=prefix, **kwargs))
         for name, mc in self.items():
-            mc.nominal_response().plot(ax=ax, label=name, **kwargs)
+            mc.nominal_response().plot(ax=ax, label=f"{prefix}{name}", **kwargs)
         ax.set_title(f"{self.model_name}: nominal of {', '.join(self.set_names)}")
-        return ax.figure
+        return as_plot(ax)
