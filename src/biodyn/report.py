@@ -428,12 +428,17 @@ def _modes_section(st: _Study) -> list[str]:
 
 
 def _power_section(st: _Study) -> list[str]:
-    """Absorbed power per element of each set: stacked shares and the table."""
+    """Absorbed power per element of each set: the sets overlaid on shared axes (two sets or
+    more), each set's stacked shares, and the table."""
     from biodyn.vibration.power import absorbed_power
 
     model, sets, f_pos = st.model, st.sets, st.f[st.f > 0]
     body: list[str] = []
     body.append("<h2>Absorbed power</h2>")
+    if len(sets) > 1:  # one element one colour, one set one line style, on one power axis
+        both = absorbed_power(model, f_pos, {s.set_name: s for s in sets})
+        names = ", ".join(s.set_name for s in sets)
+        body.append(_figure(both.plot(), f"{model.name} {names}: power absorbed per element"))
     rows = []
     for s in sets:
         pw = absorbed_power(model, f_pos, s)
