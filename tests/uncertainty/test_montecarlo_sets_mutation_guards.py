@@ -91,3 +91,17 @@ def test_plot_returns_a_plot_and_label_prefixes_each_sets_lines(both):
     legend = [t.get_text() for a in big.axes if a.get_legend() for t in a.get_legend().get_texts()]
     assert "run 1 nominal (alpha)" in legend and "run 1 nominal (beta)" in legend
     big.close()
+
+
+def test_without_label_the_line_labels_are_the_set_names_alone(both):
+    fig, ax = plt.subplots()
+    both.plot(ax=ax)
+    first = both["alpha"].locations[0]
+    labels = [ln.get_label() for ln in ax.get_lines()]
+    assert f"alpha {first}" in labels and f"beta {first}" in labels
+    assert all(lab.split()[0] in ("alpha", "beta") for lab in labels if not lab.startswith("_"))
+    plt.close(fig)
+    big = both.plot()
+    legend = [t.get_text() for a in big.axes if a.get_legend() for t in a.get_legend().get_texts()]
+    assert "nominal (alpha)" in legend and "nominal (beta)" in legend
+    big.close()
