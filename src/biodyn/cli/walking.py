@@ -519,7 +519,7 @@ def _add_marker_options(p: argparse.ArgumentParser) -> None:
         metavar="FILE",
         default=None,
         help="marker trajectories (.c3d POINT data or OpenSim .trc, on the force record's "
-        "clock; 'same' for the --grf C3D file): the first stride's motive forces are also "
+        "clock; 'same' for the --grf C3D file): every stride's motive forces are also "
         "identified from the ground force and the bodies' heights together (JSON 'kinematics')",
     )
     g.add_argument(
@@ -572,18 +572,25 @@ def _read_heights(args: argparse.Namespace) -> Any:
 
 
 def _kinematics_block(args: argparse.Namespace, analysis: Any, heights: Any) -> dict[str, Any]:
-    """The joint fit of the first stride (:mod:`biodyn.walking.motive_kinematics`)."""
-    from biodyn.walking.motive_kinematics import record_kinematics
+    """The joint fit of every stride (:mod:`biodyn.walking.motive_kinematics`); the block's
+    top level is the first fitted stride's, as before every stride was fitted."""
+    from biodyn.walking.motive_kinematics import record_kinematics_all
 
     bodies = None
     if args.marker_bodies:
         bodies = [b.strip() for b in args.marker_bodies.split(",") if b.strip()]
-    k = record_kinematics(
+    rk = record_kinematics_all(
         analysis, heights, bodies=bodies, sigma_height_m=args.height_sigma_mm * 1e-3
     )
-    block = k.to_dict()
-    for body, why in k.dropped.items():
-        print(f"biodyn: warning: --markers: the {body} is not used ({why})", file=sys.stderr)
+    block = rk.to_dict()
+    for i, k in zip(rk.strides, rk.fits, strict=True):
+        for body, why in k.dropped.items():
+            print(
+                f"biodyn: warning: --markers: stride {i + 1}: the {body} is not used ({why})",
+                file=sys.stderr,
+            )
+    for i, why in rk.skipped.items():
+        print(f"biodyn: warning: --markers: stride {i + 1} not fitted ({why})", file=sys.stderr)
     block["stride"] = "first"
     block["markers"] = str(args.grf if args.markers == "same" else args.markers)
     block["marker_set"] = args.marker_set
@@ -593,7 +600,7 @@ def _kinematics_block(args: argparse.Namespace, analysis: Any, heights: Any) -> 
 def _kinematics_lines(block: dict[str, Any]) -> str:
     """Text lines of the kinematics block."""
     lines = [
-        f"kinematics ({block['marker_set']}, first stride): ground-force R^2 "
+        f"kinematics ({block['marker_set']}, stride {block.get('stride_index', 0) + 1}): ground-force R^2 "
         f"{block['r2_force']:.4f} (force only {block['r2_force_only']:.4f}); heights R^2 "
         + ", ".join(f"{b} {v:.3f}" for b, v in block["r2_heights"].items())
     ]
@@ -602,6 +609,15 @@ def _kinematics_lines(block: dict[str, Any]) -> str:
         lines.append(
             f"  {name} peak range {lo:.2f}-{hi:.2f} BW with kinematics, {lo0:.2f}-{hi0:.2f} without"
         )
+    rec = block.get("record")
+    if rec and rec["n_strides"] > 1:
+        lines.append(f"  over the record ({rec['n_strides']} strides fitted with kinematics):")
+        for name, (lo, hi) in rec["force_range_bw"].items():
+            lo0, hi0 = rec["force_range_bw_force_only"][name]
+            lines.append(
+                f"  {name} peak range {lo:.2f}-{hi:.2f} BW with kinematics, {lo0:.2f}-{hi0:.2f} "
+                f"without (median width ratio {rec['median_width_ratio'][name]:.2f})"
+            )
     return "\n".join(lines)
 
 

@@ -51,10 +51,12 @@ __all__ = [
     "SIGMA_FORCE_N",
     "SIGMA_HEIGHT_M",
     "KinematicFit",
+    "RecordKinematics",
     "body_regression",
     "fit_with_kinematics",
     "force_ranges",
     "record_kinematics",
+    "record_kinematics_all",
 ]
 
 #: Uncertainty of a ground-force sample against the model (N): the weight of the force rows.
@@ -406,3 +408,95 @@ def record_kinematics(
     if not (0 <= stride < len(fits)) or len(wins) != len(fits):
         raise BiodynError(f"stride must be 0..{len(fits) - 1} of the analysis; got {stride}")
     return fit_with_kinematics(fits[stride], heights, wins[stride].start, **kwargs)
+
+
+@dataclass(frozen=True, eq=False)
+class RecordKinematics:
+    """The joint fit of every stride of a record (:func:`record_kinematics_all`).
+
+    Attributes
+    ----------
+    fits : tuple of KinematicFit
+        One joint fit per stride the markers cover, in the record's order.
+    strides : tuple of int
+        The index of each fitted stride in the analysis (``analysis.stride_fits``).
+    starts : tuple of float
+        Each fitted stride's right heel strike (s, the record's clock).
+    skipped : dict
+        Strides that could not be fitted with the heights (index: why), e.g. no marker frame
+        in them.
+    """
+
+    fits: tuple[KinematicFit, ...]
+    strides: tuple[int, ...]
+    starts: tuple[float, ...]
+    skipped: dict[int, str] = field(default_factory=dict)
+
+    def record_ranges(self) -> dict[str, Any]:
+        """Over the record: per force the union of the strides' ranges (``[min lo, max hi]``,
+        body weights) with and without kinematics, their width ratio, and the median of the
+        strides' own width ratios (the union also holds the stride-to-stride variation)."""
+        with_k = [f.force_range_bw for f in self.fits]
+        without = [f.force_range_bw_force_only for f in self.fits]
+        ratios = [f.shrink() for f in self.fits]
+        out: dict[str, Any] = {"force_range_bw": {}, "force_range_bw_force_only": {}}
+        out["range_width_ratio"], out["median_width_ratio"] = {}, {}
+        for name in with_k[0]:
+            lo = min(r[name][0] for r in with_k)
+            hi = max(r[name][1] for r in with_k)
+            lo0 = min(r[name][0] for r in without)
+            hi0 = max(r[name][1] for r in without)
+            out["force_range_bw"][name] = [lo, hi]
+            out["force_range_bw_force_only"][name] = [lo0, hi0]
+            out["range_width_ratio"][name] = (
+                float((hi - lo) / (hi0 - lo0)) if hi0 > lo0 else (float("nan"))
+            )
+            out["median_width_ratio"][name] = float(np.median([r[name] for r in ratios]))
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON values: the first fitted stride's block (``KinematicFit.to_dict``, as
+        before every stride was fitted) with ``stride_index``, ``strides`` (one short block
+        per fitted stride), ``record`` (:meth:`record_ranges`) and ``skipped_strides``."""
+        out = self.fits[0].to_dict()
+        out["stride_index"] = self.strides[0]
+        keys = ("force_range_bw", "force_range_bw_force_only", "range_width_ratio", "r2_force")
+        keys += ("r2_force_only", "r2_heights", "rms_height_mm", "max_force_bw")
+        out["strides"] = [
+            {"stride": i, "start_s": t0, "bodies": list(f.bodies)}
+            | {k: v for k, v in f.to_dict().items() if k in keys}
+            for i, t0, f in zip(self.strides, self.starts, self.fits, strict=True)
+        ]
+        out["record"] = self.record_ranges() | {"n_strides": len(self.fits)}
+        out["skipped_strides"] = {str(k): v for k, v in self.skipped.items()}
+        return out
+
+
+def record_kinematics_all(analysis: Any, heights: BodyHeights, **kwargs: Any) -> RecordKinematics:
+    """:func:`fit_with_kinematics` on every stride of a
+    :class:`~biodyn.walking.motive_record.RecordAnalysis` (the force-only fit's strides).
+
+    A stride the heights cannot serve (no marker frame in it, a named body with a gap) is
+    skipped with its reason; when no stride can be fitted the first stride's error is raised.
+    """
+    fits, wins = analysis.stride_fits, analysis.windows
+    if not fits or len(wins) != len(fits):
+        raise BiodynError(
+            f"the analysis keeps {len(wins)} stride windows for {len(fits)} stride fits: "
+            "kinematics need each stride's heel strike"
+        )
+    done, idx, starts, skipped = [], [], [], {}
+    first_error: BiodynError | None = None
+    for i, (fit, win) in enumerate(zip(fits, wins, strict=True)):
+        try:
+            done.append(fit_with_kinematics(fit, heights, win.start, **kwargs))
+        except BiodynError as exc:
+            first_error = first_error or exc
+            skipped[i] = str(exc)
+            continue
+        idx.append(i)
+        starts.append(float(win.start))
+    if not done:
+        assert first_error is not None
+        raise first_error
+    return RecordKinematics(tuple(done), tuple(idx), tuple(starts), skipped)
