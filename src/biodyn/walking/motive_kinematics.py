@@ -460,8 +460,8 @@ class RecordKinematics:
         per fitted stride), ``record`` (:meth:`record_ranges`) and ``skipped_strides``."""
         out = self.fits[0].to_dict()
         out["stride_index"] = self.strides[0]
-        keys = ("force_range_bw", "force_range_bw_force_only", "range_width_ratio", "r2_force")
-        keys += ("r2_force_only", "r2_heights", "rms_height_mm", "max_force_bw")
+        keys = {"force_range_bw", "force_range_bw_force_only", "range_width_ratio", "r2_force"}
+        keys |= {"r2_force_only", "r2_heights", "rms_height_mm", "max_force_bw"}
         out["strides"] = [
             {"stride": i, "start_s": t0, "bodies": list(f.bodies)}
             | {k: v for k, v in f.to_dict().items() if k in keys}
