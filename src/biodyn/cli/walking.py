@@ -238,6 +238,13 @@ def _add_motive_fit_options(p: argparse.ArgumentParser) -> None:
         "samples per stride / 6; JSON harmonics_choice)",
     )
     p.add_argument(
+        "--impact-pulse",
+        action="store_true",
+        help="model the heel-strike impact beside walk7: a half-sine pulse per heel strike "
+        "added to the model's ground force, amplitude fitted, duration 10-80 ms chosen by the "
+        "residual (JSON impact_pulse; docs/motive_forces.md)",
+    )
+    p.add_argument(
         "--window",
         nargs=2,
         type=float,
@@ -666,6 +673,7 @@ def _run_analysis(
         events=args.events,
         threshold_off_n="default" if args.threshold_off is None else args.threshold_off,
         min_contact_s=args.min_contact,
+        impact_pulse=args.impact_pulse,
         progress=not args.quiet and sys.stderr.isatty() and (not args.json or sys.stdout.isatty()),
     )
 

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from biodyn.errors import BiodynError
 from biodyn.walking.gait import GaitSchedule
+from biodyn.walking.impact import impact_columns
 from biodyn.walking.motive_forms import MASS_LABELS, harmonics
 from biodyn.walking.simulation import SwitchedSystem, TimeResponse, periodic_response
 
@@ -54,6 +55,8 @@ def forces_block(fit: Any) -> dict[str, Any]:
             "tau_s": [float(v) for v in fit.data.tau[right][order]],
             "T1_n": [float(v) for v in fit.fitted[right][order]],
         },
+        # the heel-strike pulse beside the model (biodyn.walking.impact), added to T1
+        "impact_pulse": fit.options.get("impact"),
     }
 
 
@@ -146,6 +149,12 @@ def run_forces(
     t_u, inv = np.unique(tau_sim, return_inverse=True)
     at_fit = periodic_response(system, schedule, t_u + schedule.start, forces, **kw)
     t1 = at_fit.ground_forces[0][inv.reshape(-1), 0]
+    imp = block.get("impact_pulse")
+    if imp:  # a fit with --impact-pulse: its ground force holds the pulse beside the model
+        pulse = impact_columns(
+            tau_fit, np.zeros(tau_fit.size, np.intp), imp["duration_s"], [0.0], per
+        )
+        t1 = t1 + pulse[:, 0] * float(imp["amplitude_n"].get("T1", 0.0))
     grid = schedule.start + np.arange(0.0, per, dt)
     resp = periodic_response(system, schedule, grid, forces, peaks=True, **kw)
     fitted = np.asarray(fg.get("T1_n", []), dtype=float)

@@ -67,6 +67,7 @@ from biodyn.model.model import STANDARD_GRAVITY
 from biodyn.results import DataMixin, axes_or_new, json_key_attribute, motive_dataset
 from biodyn.walking.gait import GaitEvents, GaitSchedule
 from biodyn.walking.identifiability import identifiability
+from biodyn.walking.impact import impact_columns
 from biodyn.walking.motive_forms import (
     FORMS,
     FREE_MASSES,
@@ -240,7 +241,14 @@ class MotiveFit(DataMixin):
             contact=self.options.get("contact", "switched"),
         )
         coef = f.force_coefficients(self.theta)[list(FREE_MASSES)]
-        return yg + np.einsum("tch,ch->t", basis, coef)
+        out = yg + np.einsum("tch,ch->t", basis, coef)
+        imp = self.options.get("impact")
+        if imp:  # the impact pulse beside the model (biodyn.walking.impact)
+            strikes = [0.0, float(self.data.left_strike or 0.0)]
+            outs = np.broadcast_to(np.asarray(output, dtype=np.intp), tau.shape)
+            cols = impact_columns(tau, outs, imp["duration_s"], strikes, f.period)
+            out = out + cols @ [imp["amplitude_n"].get(k, 0.0) for k in ("T1", "T2")]
+        return out
 
     def summary(self) -> str:
         """A few lines of text, like every result's ``summary()`` (the numbers: :meth:`to_dict`).
@@ -343,6 +351,7 @@ def fit_motive_forces(
     time_resolution: float | None = 1e-5,
     contact: str = "switched",
     contact_anchor: float = 0.0,
+    impact_pulse: bool = False,
 ) -> MotiveFit:
     """Fit motive forces to measured samples of T1 (and T2 when present).
 
@@ -392,6 +401,10 @@ def fit_motive_forces(
         before toe off to the measured force there (each counts as ``contact_anchor**2``
         times the number of samples; 0: none). Curbs the touchdown jump and the tension of
         the switched springs (docs/motive_forces.md, "Contact artefacts").
+    impact_pulse : bool
+        Model the heel-strike impact beside walk7: a half-sine pulse per measured heel strike
+        added to the model's ground force, its amplitude fitted and its duration chosen from
+        a grid (:mod:`biodyn.walking.impact`; ``options["impact"]``, also in :meth:`predict`).
 
     Returns
     -------
@@ -414,15 +427,17 @@ def fit_motive_forces(
         if not (np.isfinite(contact_anchor) and contact_anchor >= 0):
             raise BiodynError(f"contact_anchor must be a number >= 0; got {contact_anchor}")
         settings = dataclasses.replace(settings, anchor=float(contact_anchor))
+    if impact_pulse:
+        settings = dataclasses.replace(settings, impact=True)
 
     def run(
         per: float, final: bool = False
-    ) -> tuple[float, ForceForm, LinearSolution, GaitSchedule, Any]:
+    ) -> tuple[float, ForceForm, LinearSolution, GaitSchedule, Any, Any]:
         extra = list(predict_tau(per)) if (final and predict_tau is not None) else []
         return _fit_fixed(system, data, settings, per, final, extra)
 
     per = _fit_period(run, data, period, period_range)
-    _, ff, sol, schedule, fit_all = run(per, final=True)
+    _, ff, sol, schedule, fit_all, impact = run(per, final=True)
     fit = fit_all[: data.y.size]
     predictions = []
     if predict_tau is not None:
@@ -439,6 +454,8 @@ def fit_motive_forces(
         "time_resolution": time_resolution,
         "contact": contact,
         "contact_anchor": contact_anchor,
+        "impact_pulse": bool(impact_pulse),
+        "impact": impact,
     }
     return _motive_fit(
         system, data, per, ff, sol, schedule, fit, settings.max_force, options, predictions
@@ -489,7 +506,7 @@ def _fit_settings(
 
 
 def _fit_period(
-    run: Callable[[float], tuple[float, Any, Any, Any, Any]],
+    run: Callable[[float], tuple[float, Any, Any, Any, Any, Any]],
     data: StrideSet,
     period: float | Literal["measured", "fit"],
     period_range: float,

@@ -268,6 +268,11 @@ def fit_with_kinematics(
             "body's height drifts over a period); got contact="
             f"{fit.options.get('contact')!r}"
         )
+    if fit.options.get("impact_pulse"):
+        raise BiodynError(
+            "kinematics are not fitted together with the impact pulse (impact_pulse / "
+            "--impact-pulse): fit the markers without it"
+        )
     if not (sigma_force_n > 0 and sigma_height_m > 0):
         raise BiodynError(
             f"sigma_force_n and sigma_height_m must be positive; got {sigma_force_n}, "

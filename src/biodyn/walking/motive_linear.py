@@ -8,6 +8,7 @@ out of :mod:`biodyn.walking.motive`, which re-exports every public name.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, cast
@@ -18,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from biodyn.errors import BiodynError
 from biodyn.walking.gait import GaitSchedule
+from biodyn.walking.impact import PulseRows, solve_with_impact
 from biodyn.walking.motive_forms import (
     FREE_MASSES,
     ForceForm,
@@ -176,6 +178,7 @@ class FitSettings:
     time_resolution: float | None
     contact: str
     anchor: float = 0.0  # weight of the contact anchors (0: none; see _anchors)
+    impact: bool = False  # an impact pulse per heel strike (biodyn.walking.impact)
 
 
 def _anchors(
@@ -204,12 +207,13 @@ def _fit_fixed(
     period: float,
     final: bool = False,
     extra_tau: Sequence[NDArray[np.float64]] = (),
-) -> tuple[float, ForceForm, LinearSolution, GaitSchedule, NDArray[np.float64]]:
+) -> tuple[float, ForceForm, LinearSolution, GaitSchedule, NDArray[np.float64], Any]:
     """Best fit at one period (scanning and refining the pulse offset for the paper form).
 
     ``extra_tau``: more T1 instants at which the model is evaluated in the same simulation
     run (predictions of other strides); their values follow the fitted samples' in the
-    returned model vector.
+    returned model vector. The last element is the impact pulse (``settings.impact``;
+    :func:`biodyn.walking.impact.solve_with_impact`) or None.
     """
     form, n_harmonics, offsets = settings.form, settings.n_harmonics, settings.offsets
     regularization, max_force = settings.regularization, settings.max_force
@@ -252,10 +256,12 @@ def _fit_fixed(
         rflat = np.vstack([rflat, a_w * rflat_all[n_extra:]])
         target = np.concatenate([target, a_w * (a_y - yg_all[n_extra:])])
     free = list(FREE_MASSES)  # the mirrored masses reach the same extremes over a period
+    strikes = (0.0, float(data.left_strike or 0.0)) if data.has_left else (0.0,)
+    pulses = PulseRows(tau, data.outputs, a_tau, a_w, tau_all[n_data:n_extra], strikes, period)
 
     def solve(
         offset: float, diagnostics: bool = False
-    ) -> tuple[float, ForceForm, LinearSolution, NDArray[np.float64]]:
+    ) -> tuple[float, ForceForm, LinearSolution, NDArray[np.float64], Any]:
         ff = _build_form(form, period, n_harmonics, offset)
         x = rflat @ ff.coeffs[:, free].reshape(ff.n_params, -1).T
         rows = []
@@ -266,26 +272,26 @@ def _fit_fixed(
         z = _null_space(np.vstack(rows)) if rows else None
         cf = ff.coeffs[:, free]  # (p, 3, h): forces at the grid instants, (t, 3, p) -> rows
         fmat = (phi_grid @ cf.transpose(2, 1, 0).reshape(cf.shape[2], -1)).reshape(-1, ff.n_params)
-        sol = solve_regularized(
-            x,
-            target,
-            ff.mean_square_gram(),
-            regularization=regularization,
-            null_basis=z,
-            labels=ff.labels,
-            diagnostics=diagnostics,
-            force_matrix=fmat,
+        reg = functools.partial(
+            solve_regularized, gram=ff.mean_square_gram(), regularization=regularization,
+            null_basis=z, labels=ff.labels, diagnostics=diagnostics, force_matrix=fmat,
             force_bound=max_force,
+        )  # fmt: skip
+        sol, imp = (
+            solve_with_impact(x, target, pulses, n_data, reg)
+            if settings.impact
+            else (reg(x, target), None)
         )
         fit = yg + x[:n_data] @ sol.theta
         if extra:
             x_all = rflat_all[n_data:n_extra] @ ff.coeffs[:, free].reshape(ff.n_params, -1).T
             fit = np.concatenate([fit, yg_all[n_data:n_extra] + x_all @ sol.theta])
-        return float(np.sum((data.y - fit[:n_data]) ** 2)), ff, sol, fit
+        fit = fit + pulses.added(imp)[: fit.size]
+        return float(np.sum((data.y - fit[:n_data]) ** 2)), ff, sol, fit, imp
 
     if form == "fourier":
-        rss, ff, sol, fit = solve(0.0, final)
-        return rss, ff, sol, schedule, fit
+        rss, ff, sol, fit, imp = solve(0.0, final)
+        return rss, ff, sol, schedule, fit, imp
     cand = list(offsets) if offsets is not None else list(np.linspace(0, period / 4, 9)[:-1])
     results = [solve(o) for o in cand]
     best = int(np.argmin([r[0] for r in results]))
@@ -301,7 +307,7 @@ def _fit_fixed(
         if refined[0] < results[best][0]:
             results.append(refined)
             best = len(results) - 1
-    rss, ff, sol, fit = results[best]
+    rss, ff, sol, fit, imp = results[best]
     if final:
-        rss, ff, sol, fit = solve(ff.pulse_offset, True)
-    return rss, ff, sol, schedule, fit
+        rss, ff, sol, fit, imp = solve(ff.pulse_offset, True)
+    return rss, ff, sol, schedule, fit, imp

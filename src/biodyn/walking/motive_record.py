@@ -48,6 +48,7 @@ from biodyn.walking.drive import forces_block
 from biodyn.walking.gait import GaitEvents
 from biodyn.walking.harmonics_choice import choose_harmonics, heel_strike_residual
 from biodyn.walking.identifiability import path_band, stride_band
+from biodyn.walking.impact import impact_summary
 from biodyn.walking.motive import (
     DEFAULT_MAX_FORCE_BW,
     MOTIVE_CONTACTS,
@@ -390,6 +391,7 @@ class RecordAnalysis(DataMixin):
             "baselines": self.baselines,
             "harmonics_choice": self.options.get("harmonics_choice"),
             **heel_strike_residual(self.stride_fits),
+            **impact_summary(self.stride_fits),
             "forces": forces_block(first),  # `biodyn simulate walk7 --forces` runs these
             **(self.contact_artefacts or {}),
             "elapsed_s": self.elapsed_s,
@@ -435,6 +437,7 @@ def analyze_record(
     events: Literal["threshold", "file"] | None = None,
     threshold_off_n: float | Literal["default"] | None = "default",
     min_contact_s: float = 0.1,
+    impact_pulse: bool = False,
 ) -> RecordAnalysis:
     """Fit motive forces stride by stride and over the whole record.
 
@@ -502,6 +505,9 @@ def analyze_record(
         literature; at most ``threshold_n``); None: ``threshold_n`` (one threshold).
     min_contact_s : float
         Shortest contact (and gap) kept (s).
+    impact_pulse : bool
+        Model the heel-strike impact as a half-sine pulse beside walk7
+        (:mod:`biodyn.walking.impact`; JSON ``impact_pulse``).
 
     Returns
     -------
@@ -546,6 +552,7 @@ def analyze_record(
         "max_force_bw": bound,
         "period": period,
         "contact": contact,
+        "impact_pulse": bool(impact_pulse),  # a heel-strike pulse (biodyn.walking.impact)
     }
     # not with the paper's schedule (it lifts the foot at T/2 whatever the record) nor on
     # two-plate trials (anchoring T1 alone there costs 0.04 of R^2: measured, issue 21)
