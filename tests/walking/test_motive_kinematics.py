@@ -141,7 +141,7 @@ def test_marker_file_errors(tmp_path):
     with pytest.raises(DataFileError, match=r"\.c3d or \.trc"):
         read_markers(GRF)
     with pytest.raises(BiodynError, match="marker_set must be one of plug-in-gait"):
-        body_heights(read_markers(TRC), marker_set="helen-hayes")
+        body_heights(read_markers(TRC), marker_set="oxford-foot")
     with pytest.raises(BiodynError, match="vertical_axis must be X, Y or Z"):
         read_markers(TRC, vertical_axis="up")
 

@@ -531,10 +531,11 @@ def _add_marker_options(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument(
         "--marker-set",
-        choices=("plug-in-gait", "cast"),
+        choices=("plug-in-gait", "cast", "helen-hayes", "gait2354"),
         default="plug-in-gait",
-        help="how walk7's bodies are placed from the markers: Vicon Plug-in Gait, or the CAST "
-        "landmarks as Qualisys/Visual3D name them (docs/motive_forces.md)",
+        help="how walk7's bodies are placed from the markers: Vicon Plug-in Gait, the CAST "
+        "landmarks as Qualisys/Visual3D name them, Helen Hayes (Davis), or OpenSim "
+        "Gait2354's .trc names (docs/motive_forces.md)",
     )
     g.add_argument(
         "--vertical-axis",

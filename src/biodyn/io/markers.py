@@ -8,7 +8,7 @@ C3D files are read with the one import of ezc3d in :mod:`biodyn.io.c3d`.
 
 :func:`body_heights` turns the markers into the vertical positions (m) of walk7's seven bodies
 with a documented marker set (:data:`MARKER_SETS`). ``"plug-in-gait"`` (Vicon Plug-in Gait, lower
-body and trunk), with the segment-centre rule of each body:
+body and trunk), with the segment-centre rule of each body (the other sets below):
 
 ============  =========================================================================
 body          centre (vertical coordinate)
@@ -29,6 +29,20 @@ m6/m7 leg     knee joint centre + 0.606 (ankle joint centre - knee joint centre)
 R_HDB; trunk CV7, TV8, SNJ, SXS; pelvis L_IAS, R_IAS, L_IPS, R_IPS; the knee centre the midpoint
 of the epicondyles {R,L}_FLE/_FME and the ankle centre that of the malleoli {R,L}_FAL/_TAM (the
 ISB definitions, Wu et al. 2002, J Biomech 35:543-548), with the same fractions.
+
+``"helen-hayes"``: the Helen Hayes (Davis et al. 1991, Hum Mov Sci 10:575-587; Kadaba et al.
+1990, J Orthop Res 8:383-392) lower-body set, Plug-in Gait's ancestor: pelvis mean of RASI, LASI
+and the sacrum marker (SACR, or VSAC as some Vicon files name it); the hip centre by Harrington
+with the sacrum for the mid-PSIS; the knee and ankle centres the lateral KNE and ANK markers;
+the same fractions (no head or trunk).
+
+``"gait2354"``: the marker names of OpenSim's Gait2354 example (``subject01_walk1.trc``):
+head mean of R.Temple, L.Temple, Top.Head; trunk mean of Sternum, R.Acromium, L.Acromium;
+pelvis mean of R.ASIS, L.ASIS, V.Sacral. The set has no knee or ankle markers, only
+segment-fixed clusters, so the thigh is the centroid of {R,L}.Thigh.Upper/Front/Rear and the
+leg the centroid of {R,L}.Shank.Upper/Front/Rear: points fixed in the segment near its middle,
+whose vertical motion stands for that of its centre of mass (they differ by the segment's
+rotation times the distance between them, a few mm in walking).
 
 The hip joint centre is Harrington et al. (2007, J Biomech 40:595-602) in the pelvis frame
 (origin mid-ASIS; z to the right ASIS, x anterior from mid-PSIS, y up): x = -0.24 PD - 9.9 mm,
@@ -64,7 +78,7 @@ __all__ = [
 #: walk7's bodies in coordinate order (m1..m7).
 BODIES = ("head", "trunk", "pelvis", "right_thigh", "left_thigh", "right_leg", "left_leg")
 #: Marker sets :func:`body_heights` supports.
-MARKER_SETS = ("plug-in-gait", "cast")
+MARKER_SETS = ("plug-in-gait", "cast", "helen-hayes", "gait2354")
 _UNITS = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 #: Dempster's centre-of-mass fractions from the proximal joint (Winter 2009, Table 4.1).
@@ -288,11 +302,14 @@ class _SetSpec:
     head: tuple[str, ...]
     trunk: tuple[str, ...]
     asis: tuple[str, str]  # right, left
-    psis: tuple[str, str]
-    sacrum: str | None
+    psis: tuple[str, ...]  # right, left (or none)
+    sacrum: tuple[str, ...]  # the names a sacrum marker may have, the first present used
     knee: tuple[tuple[str, ...], ...]  # options per side, "{s}" replaced; the mean of each
     ankle: tuple[tuple[str, ...], ...]
     sides: tuple[str, str]  # right, left
+    # segment-fixed clusters whose centroid stands for the thigh / the leg (no joint markers)
+    thigh_cluster: tuple[str, ...] = ()
+    leg_cluster: tuple[str, ...] = ()
 
 
 _SETS = {
@@ -301,7 +318,7 @@ _SETS = {
         trunk=("C7", "T10", "CLAV", "STRN"),
         asis=("RASI", "LASI"),
         psis=("RPSI", "LPSI"),
-        sacrum="SACR",
+        sacrum=("SACR",),
         knee=(("{s}KJC",), ("{s}KNE",)),
         ankle=(("{s}AJC",), ("{s}ANK",)),
         sides=("R", "L"),
@@ -311,10 +328,32 @@ _SETS = {
         trunk=("CV7", "TV8", "SNJ", "SXS"),
         asis=("R_IAS", "L_IAS"),
         psis=("R_IPS", "L_IPS"),
-        sacrum=None,
+        sacrum=(),
         knee=(("{s}_FLE", "{s}_FME"),),
         ankle=(("{s}_FAL", "{s}_TAM"),),
         sides=("R", "L"),
+    ),
+    "helen-hayes": _SetSpec(
+        head=(),
+        trunk=(),
+        asis=("RASI", "LASI"),
+        psis=(),
+        sacrum=("SACR", "VSAC"),
+        knee=(("{s}KNE",),),
+        ankle=(("{s}ANK",),),
+        sides=("R", "L"),
+    ),
+    "gait2354": _SetSpec(
+        head=("R.Temple", "L.Temple", "Top.Head"),
+        trunk=("Sternum", "R.Acromium", "L.Acromium"),
+        asis=("R.ASIS", "L.ASIS"),
+        psis=(),
+        sacrum=("V.Sacral",),
+        knee=(),
+        ankle=(),
+        sides=("R", "L"),
+        thigh_cluster=("{s}.Thigh.Upper", "{s}.Thigh.Front", "{s}.Thigh.Rear"),
+        leg_cluster=("{s}.Shank.Upper", "{s}.Shank.Front", "{s}.Shank.Rear"),
     ),
 }
 
@@ -334,8 +373,9 @@ def _hip_centres(
         return None
     rasi, lasi = m.marker(spec.asis[0]), m.marker(spec.asis[1])
     psis = _mean_of(m, spec.psis)
-    if psis is None and spec.sacrum is not None:
-        psis = _mean_of(m, (spec.sacrum,))
+    sacrum = _sacrum(m, spec)
+    if psis is None and sacrum is not None:
+        psis = _mean_of(m, (sacrum,))
     if psis is None:
         return None
     mid = 0.5 * (rasi + lasi)
@@ -352,6 +392,11 @@ def _hip_centres(
     right = mid + 1e-3 * (hx * x + hy * y + hz * z)
     left = mid + 1e-3 * (hx * x + hy * y - hz * z)
     return right, left
+
+
+def _sacrum(m: MarkerData, spec: _SetSpec) -> str | None:
+    """The set's sacrum marker the file has (the first of its names), if any."""
+    return next((n for n in spec.sacrum if m.has(n)), None)
 
 
 def _joint(
@@ -396,15 +441,22 @@ def body_heights(markers: MarkerData, marker_set: str = "plug-in-gait") -> BodyH
             h[:, j] = sign * c[:, ax]
             rules[BODIES[j]] = "mean of " + ", ".join(names)
     pelvis_names: tuple[str, ...] = (*spec.asis, *spec.psis)
-    pel = _mean_of(m, pelvis_names)
-    if pel is None and spec.sacrum is not None:
-        pelvis_names = (*spec.asis, spec.sacrum)
+    pel = _mean_of(m, pelvis_names) if spec.psis else None
+    sacrum = _sacrum(m, spec)
+    if pel is None and sacrum is not None:
+        pelvis_names = (*spec.asis, sacrum)
         pel = _mean_of(m, pelvis_names)
     if pel is not None:
         h[:, 2] = sign * pel[:, ax]
         rules["pelvis"] = "mean of " + ", ".join(pelvis_names)
     hips = _hip_centres(m, spec)
     for k, side in enumerate(spec.sides):
+        for j, cluster in ((3 + k, spec.thigh_cluster), (5 + k, spec.leg_cluster)):
+            names = tuple(n.format(s=side) for n in cluster)
+            c = _mean_of(m, names)
+            if c is not None:
+                h[:, j] = sign * c[:, ax]
+                rules[BODIES[j]] = "centroid of the cluster " + ", ".join(names)
         knee = _joint(m, side, spec.knee)
         ankle = _joint(m, side, spec.ankle)
         if hips is not None and knee is not None:
@@ -417,7 +469,10 @@ def body_heights(markers: MarkerData, marker_set: str = "plug-in-gait") -> BodyH
             h[:, 5 + k] = sign * (knee[0] + LEG_FOOT_FRACTION * (ankle[0] - knee[0]))[:, ax]
             rules[BODIES[5 + k]] = f"{knee[1]} + {LEG_FOOT_FRACTION} ({ankle[1]} - {knee[1]})"
     if not rules:
-        need = ", ".join((*spec.asis, *spec.psis, *spec.knee[0], *spec.ankle[0]))
+        joints = (*spec.knee[:1], *spec.ankle[:1], spec.thigh_cluster, spec.leg_cluster)
+        need = ", ".join(
+            (*spec.asis, *spec.psis, *spec.sacrum[:1], *(n for j in joints for n in j))
+        )
         raise BiodynError(
             f"{m.source}: none of walk7's bodies can be placed with the {marker_set} marker set "
             f"(it needs {need.replace('{s}', 'R/L ')})"
