@@ -124,3 +124,24 @@ def test_cli_block_carries_every_stride_and_the_record(capsys):
     assert block["strides"][0]["force_range_bw"] == block["force_range_bw"]
     assert block["record"]["force_range_bw"] == block["force_range_bw"]
     assert block["record"]["range_width_ratio"] == pytest.approx(block["range_width_ratio"])
+
+
+def test_record_table_dataset_and_netcdf(three_strides, tmp_path):
+    pytest.importorskip("xarray")
+    from biodyn.results import read_netcdf
+
+    a, h = three_strides
+    rk = record_kinematics_all(a, h)
+    df = rk.to_pandas()
+    assert len(df) == 2 * len(rk.fits[0].force_range_bw)
+    for _, row in df.iterrows():
+        f = rk.fits[list(rk.strides).index(row["stride"])]
+        assert (row["lo_bw"], row["hi_bw"]) == tuple(f.force_range_bw[row["force"]])
+        assert row["start_s"] == rk.starts[list(rk.strides).index(row["stride"])]
+    assert df.attrs["n_strides"] == 2 and json.loads(df.attrs["skipped_strides"]) == {
+        "2": rk.skipped[2]
+    }
+    ds = rk.to_xarray()
+    assert ds.attrs["biodyn_result"] == "RecordKinematics"
+    assert float(ds["hi_bw"].sel(stride=1, force="F3")) == rk.fits[1].force_range_bw["F3"][1]
+    assert read_netcdf(rk.to_netcdf(tmp_path / "rk.nc")).identical(ds)

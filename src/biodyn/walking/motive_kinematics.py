@@ -416,7 +416,7 @@ def record_kinematics(
 
 
 @dataclass(frozen=True, eq=False)
-class RecordKinematics:
+class RecordKinematics(DataMixin):
     """The joint fit of every stride of a record (:func:`record_kinematics_all`).
 
     Attributes
@@ -458,6 +458,31 @@ class RecordKinematics:
             )
             out["median_width_ratio"][name] = float(np.median([r[name] for r in ratios]))
         return out
+
+    def to_pandas(self) -> Any:
+        """One row per fitted stride and motive force (``stride``: the index in the analysis,
+        ``start_s``, and :meth:`KinematicFit.to_pandas`'s range columns); ``df.attrs`` keep
+        ``n_strides`` and the skipped strides (JSON text)."""
+        import json
+
+        pd = require_pandas()
+        parts = []
+        for i, t0, f in zip(self.strides, self.starts, self.fits, strict=True):
+            df = f.to_pandas()
+            df.attrs = {}
+            df.insert(0, "start_s", t0)
+            df.insert(0, "stride", i)
+            parts.append(df)
+        out = pd.concat(parts, ignore_index=True)
+        out.attrs = {
+            "n_strides": len(self.fits),
+            "skipped_strides": json.dumps({str(k): v for k, v in self.skipped.items()}),
+        }
+        return out
+
+    def to_xarray(self) -> Any:
+        """:meth:`to_pandas` as a Dataset over ``stride`` and ``force``."""
+        return table_dataset("RecordKinematics", self.to_pandas(), ["stride", "force"])
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON values: the first fitted stride's block (``KinematicFit.to_dict``, as
