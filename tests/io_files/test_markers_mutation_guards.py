@@ -291,3 +291,17 @@ def test_hip_centres_need_both_asis_and_a_back_marker():
     assert r0 == pytest.approx(
         [0.33 * 0.24 + 0.0073, -0.24 * 0.15 - 0.0099, 1.0 - 0.30 * 0.24 - 0.0109]
     )
+
+
+def test_hip_centres_need_the_right_asis_too():
+    assert mk._hip_centres(_data({k: v for k, v in PIG.items() if k != "RASI"})) is None
+
+
+@pytest.mark.parametrize("missing", ["RKNE", "LANK", "RANK"])
+def test_the_axis_check_runs_with_one_leg_or_no_right_thigh(missing):
+    # the pelvis against whichever leg centres there are: one leg is enough to see the flip
+    pos = {k: v for k, v in PIG.items() if k != missing}
+    up = _data(pos)
+    down = MarkerData(up.t, up.labels, -up.positions, 100.0, "m", 2, 1.0, "f")
+    with pytest.raises(BiodynError, match="below the leg centres"):
+        body_heights(down)
