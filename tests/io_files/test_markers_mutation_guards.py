@@ -305,3 +305,75 @@ def test_the_axis_check_runs_with_one_leg_or_no_right_thigh(missing):
     down = MarkerData(up.t, up.labels, -up.positions, 100.0, "m", 2, 1.0, "f")
     with pytest.raises(BiodynError, match="below the leg centres"):
         body_heights(down)
+
+
+def test_hip_frame_removes_a_lateral_offset_of_the_psis():
+    # the mid-PSIS 30 mm to the right of the mid-ASIS: the anterior axis is still the lab's +y
+    # (its lateral part is projected out), the depth PD the full distance sqrt(0.15^2 + 0.03^2)
+    d = 0.03
+    pos = {
+        "RASI": (0.12, 0.0, 1.0), "LASI": (-0.12, 0.0, 1.0),
+        "RPSI": (0.04 + d, -0.15, 1.0), "LPSI": (-0.04 + d, -0.15, 1.0),
+    }  # fmt: skip
+    right, left = mk._hip_centres(_data(pos, n=3))
+    pd = np.hypot(0.15, d) * 1e3
+    hx, hy, hz = -0.24 * pd - 9.9, -0.30 * 240 - 10.9, 0.33 * 240 + 7.3
+    want = np.array([hz, hx, hy]) * 1e-3 + np.array([0.0, 0.0, 1.0])
+    assert right[0] == pytest.approx(want, abs=1e-12)
+    assert left[0] == pytest.approx(want * np.array([-1.0, 1.0, 1.0]), abs=1e-12)
+    assert right[2] == pytest.approx(
+        want + np.array([0.0, 0.0, 0.02]), abs=1e-12
+    )  # every frame alike
+
+
+def _head(keys, vals, names="Frame#\tTime\tA\t\t\tB"):
+    return [
+        "PathFileType\t4\t(X/Y/Z)\tt.trc",
+        keys,
+        vals,
+        names,
+        "\t\tX1\tY1\tZ1\tX2\tY2\tZ2",
+        "",
+    ]
+
+
+def test_trc_cells_are_split_on_tabs_only(tmp_path):
+    # empty header cells, a marker name with a space, an unseen first marker, a trailing tab
+    keys = "DataRate\t\tNumFrames\tNumMarkers\tUnits"
+    vals = "50.0\t\t2\t2\tmm"
+    rows = ["1\t0.0\t\t\t\t4\t5\t6", "2\t0.02\t1\t2\t3\t4\t5\t6\t"]
+    path = _trc(tmp_path / "t.trc", _head(keys, vals, "Frame#\tTime\tR ASIS\t\t\tB") + rows)
+    m = read_markers(path)
+    assert m.labels == ("R ASIS", "B") and m.rate_hz == 50.0 and m.unit == "mm"
+    assert np.isnan(m.marker("R ASIS")[0]).all()
+    assert m.marker("B")[0] == pytest.approx([0.004, 0.005, 0.006])
+    assert m.marker("R ASIS")[1] == pytest.approx([0.001, 0.002, 0.003])
+    # a values line shorter than the keys (no Units value): the unit is missing, said so
+    short = _trc(tmp_path / "s.trc", _head(keys, "50.0\t\t2\t2", "Frame#\tTime\tA\t\t\tB") + rows)
+    with pytest.raises(DataFileError) as err:
+        read_markers(short)
+    assert str(err.value) == f"{short}: marker unit '' is not a length unit (expected mm, cm or m)"
+    nounit = _trc(tmp_path / "n.trc", _head("DataRate\tNumMarkers", "50\t2") + rows)
+    with pytest.raises(DataFileError) as err:
+        read_markers(nounit)
+    assert str(err.value) == f"{nounit}: marker unit '' is not a length unit (expected mm, cm or m)"
+    # keys and values both shorter than the other line are read by position
+    fewer = _trc(tmp_path / "f.trc", _head("DataRate\tNumMarkers\tUnits", "50\t2\tmm\t7") + rows)
+    assert read_markers(fewer).n_frames == 2
+
+
+def test_trc_text_that_is_not_utf8_is_read(tmp_path):
+    path = tmp_path / "latin.trc"
+    head = _head("DataRate\tNumMarkers\tUnits", "50\t2\tmm", "Frame#\tTime\tA\t\t\tB")
+    lines = [*head, "1\t0.0\t1\t2\t3\t4\t5\t6"]
+    raw = "\n".join(lines).replace("PathFileType\t4", "PathFileType\t4\tcaf\u00e9", 1)
+    path.write_bytes(raw.encode("latin-1"))  # a byte that is not UTF-8
+    assert read_markers(path).labels == ("A", "B")
+
+
+def test_an_unreadable_trc_says_why(tmp_path):
+    d = tmp_path / "dir.trc"
+    d.mkdir()
+    with pytest.raises(DataFileError) as err:
+        mk._read_trc(d, None)
+    assert str(err.value).startswith(f"{d}: cannot be read (")
