@@ -377,3 +377,68 @@ def test_an_unreadable_trc_says_why(tmp_path):
     with pytest.raises(DataFileError) as err:
         mk._read_trc(d, None)
     assert str(err.value).startswith(f"{d}: cannot be read (")
+
+
+def _fake_c3d(monkeypatch, *, labels=("A", "B"), n_markers=2, n_frames=5, rate=100.0,
+              units=("mm",), screen=("+Z",), first=None):  # fmt: skip
+    """A C3D file as ezc3d returns it (the reader's only input), without writing one."""
+    from biodyn.io import c3d as c3d_io
+
+    pts = np.ones((4, n_markers, n_frames))
+    pts[2] = 1000.0 + np.arange(n_frames)  # Z in mm, rising 1 mm a frame
+    params = {"POINT": {"LABELS": {"value": list(labels)}, "RATE": {"value": [rate]}}}
+    if units is not None:
+        params["POINT"]["UNITS"] = {"value": units}
+    if screen is not None:
+        params["POINT"]["Y_SCREEN"] = {"value": screen}
+    header = {} if first is None else {"first_frame": first}
+    fake = {"parameters": params, "data": {"points": pts}, "header": {"points": header}}
+    monkeypatch.setattr(c3d_io, "_open", lambda p: fake)
+    return "trial.c3d"
+
+
+def test_c3d_reader_by_hand(monkeypatch, tmp_path):
+    path = tmp_path / _fake_c3d(monkeypatch, first=None, units=None, screen="+Z")
+    m = mk._read_c3d(path, None)
+    assert m.source == str(path) and m.labels == ("A", "B") and m.unit == "mm"
+    assert m.t == pytest.approx(np.arange(5) / 100.0)  # no first frame in the header: 0
+    assert (m.vertical_axis, m.vertical_sign) == (2, 1.0)  # a plain string Y_SCREEN
+    assert m.height("B") == pytest.approx(1.0 + 1e-3 * np.arange(5))
+    path = tmp_path / _fake_c3d(monkeypatch, labels=("A", "B", "C"), first=10, rate=0.5)
+    m = mk._read_c3d(path, None)
+    assert m.labels == ("A", "B") and m.positions.shape == (5, 2, 3)  # labels beyond markers
+    assert m.t[0] == pytest.approx(20.0) and m.rate_hz == 0.5  # a slow rate is a rate
+
+
+@pytest.mark.parametrize(
+    ("kw", "message"),
+    [
+        ({"labels": ()}, ": the file holds no marker trajectories (POINT:USED is 0)"),
+        ({"n_markers": 0}, ": the file holds no marker trajectories (POINT:USED is 0)"),
+        ({"rate": 0.0}, ": POINT:RATE is missing or not positive"),
+        ({"rate": -100.0}, ": POINT:RATE is missing or not positive"),
+        ({"rate": float("nan")}, ": POINT:RATE is missing or not positive"),
+        ({"units": ("deg",)}, ": marker unit 'deg' is not a length unit (expected mm, cm or m)"),
+        (
+            {"screen": None},
+            ": the file does not say which axis is vertical (no POINT:Y_SCREEN); state it "
+            "(--vertical-axis Z, vertical_axis='Z')",
+        ),
+    ],
+)
+def test_c3d_reader_refusals(monkeypatch, tmp_path, kw, message):
+    path = tmp_path / _fake_c3d(monkeypatch, **kw)
+    with pytest.raises(DataFileError) as err:
+        mk._read_c3d(path, None)
+    assert str(err.value) == f"{path}{message}"
+
+
+def test_heights_keep_the_frame_times_and_the_sets_messages():
+    m = _data(PIG)
+    assert body_heights(m).t is m.t
+    with pytest.raises(BiodynError) as err:
+        body_heights(_data({"X": (0.0, 0.0, 1.0)}, src="g"), marker_set="helen-hayes")
+    assert str(err.value) == (
+        "g: none of walk7's bodies can be placed with the helen-hayes marker set (it needs "
+        "RASI, LASI, SACR, R/L KNE, R/L ANK)"
+    )
