@@ -1,0 +1,166 @@
+"""What ``check_claims`` itself decides, against the catalogue and closed forms.
+
+Guards found by mutation testing of ``biodyn.uncertainty.claims`` (docs/testing.md, "Mutation
+runs of 24 Dec 2026 (k18-sets)"): the not-checkable statements against the catalogue
+(``docs/models/fas7_claims.md``, the documented quotes and totals), the roles and partners, D2's
+margin against its closed form, the skipped Monte Carlo and partner rows, the loss factors.
+``monte_carlo_claims=False`` throughout (the Monte Carlo predicates have their own tests).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import biodyn
+from biodyn.model import load_model
+from biodyn.uncertainty.claims import NOT_CHECKABLE, check_claims
+
+ROOT = Path(__file__).resolve().parents[2]
+CATALOGUE = (ROOT / "docs" / "models" / "fas7_claims.md").read_text()
+
+
+def _catalogue_rows() -> dict[str, str]:
+    # the table "Statements that need the measured curves (not checkable here)"
+    part = CATALOGUE.split("## Statements that need the measured curves")[1].split("\n## ")[0]
+    rows = {}
+    for line in part.splitlines():
+        m = re.match(r"\| (\w+) \| (.*)", line)
+        if m and m.group(1) != "id":
+            rows[m.group(1)] = m.group(2)
+    return rows
+
+
+def _norm(text: str) -> str:
+    return re.sub(r"\s+", " ", text.replace('"', "").replace("...", " ")).strip()
+
+
+def test_not_checkable_statements_are_the_catalogue_rows():
+    rows = _catalogue_rows()
+    assert [cid for cid, *_ in NOT_CHECKABLE] == list(rows)
+    for cid, _, quote, _ in NOT_CHECKABLE:
+        if cid == "F6":  # the catalogue quotes the caption with its own abbreviation
+            assert "equations 15 and 16" in rows[cid] and "epsilon(f)" in rows[cid]
+            continue
+        assert _norm(quote) in _norm(rows[cid]), cid
+
+
+@pytest.mark.parametrize(("role", "n"), [("alpha", 9), ("beta", 11)])
+def test_not_checkable_totals_are_the_catalogue_totals(role, n):
+    # catalogue, "Before and after": n_not_checkable alpha 9, beta 11
+    model = biodyn.models.fas7()
+    rep = check_claims(model, role, monte_carlo_claims=True, n_draws=20)
+    assert rep.n_not_checkable == n
+    # a statement tagged for one set appears for that role only; the catalogue's "(alpha)" and
+    # "(beta)" marks of A1, A2, R4, R7, R8b
+    ids = {c.id for c in rep.claims if c.holds is None}
+    marks = {"A1": "alpha", "R4": "alpha", "A2": "beta", "R7": "beta", "R8b": "beta"}
+    for cid, who in marks.items():
+        assert (cid in ids) is (who == role), cid
+    assert {"A3", "R1", "R12", "D13", "D17", "D18", "F6"} <= ids
+    for c in rep.claims:
+        if c.holds is None:
+            assert c.margin is None and c.applies_to in ("both", role)
+
+
+def _with(name: str, **values: float) -> np.ndarray:
+    model = biodyn.models.fas7()
+    p = model.parameters(name).copy()
+    for n, v in values.items():
+        p[model.parameter_names.index(n)] = v
+    return p
+
+
+@pytest.mark.parametrize("rel", [5e-5, -5e-5, 2e-4, -3e-4])
+def test_D2_margin_is_the_closed_form(rel):
+    model = biodyn.models.fas7()
+    p = _with("alpha", k_e=9600.0 * (1 + rel))
+    c = check_claims(model, p, role="alpha", monte_carlo_claims=False).get("D2")
+    assert c.margin == pytest.approx(1e-4 - abs(rel), abs=1e-12)
+    assert c.holds is (abs(rel) < 1e-4) and c.applies_to == "alpha"
+    k_e = float(re.search(r"k_e = ([\d.e+]+) N/m", c.reading).group(1))
+    assert k_e == pytest.approx(9600.0 * (1 + rel), rel=1e-6)  # printed to 6 digits
+
+
+def test_D2_is_only_for_alpha():
+    model = biodyn.models.fas7()
+    rep = check_claims(model, "beta", monte_carlo_claims=False)
+    assert "D2" not in {c.id for c in rep.claims}
+
+
+def test_roles_partners_and_labels():
+    model = biodyn.models.fas7()
+    a = check_claims(model, "alpha", monte_carlo_claims=False)
+    assert (a.model, a.params, a.role, a.partner) == ("fas7", "alpha", "alpha", "beta")
+    b = check_claims(model, model.parameters("beta"), label="mine", monte_carlo_claims=False)
+    assert (b.params, b.role, b.partner) == ("mine", "beta", "alpha")
+    c = check_claims(
+        model,
+        model.parameters("alpha"),
+        role="alpha",
+        partner=model.parameters("beta"),
+        monte_carlo_claims=False,
+    )
+    assert (c.params, c.role, c.partner) == ("custom", "alpha", "custom")
+    # the partner given as a vector is the shipped beta: the comparisons are the same
+    for cid in ("R2", "R3", "D9", "D11", "D16"):
+        assert c.get(cid).margin == pytest.approx(a.get(cid).margin, rel=1e-12)
+    # a partner of a set made 1 % stiffer everywhere turns R2 ("beta stiffer") around
+    stiff = model.parameters("alpha").copy()
+    for n in model.parameter_names:
+        if n.startswith("k_"):
+            stiff[model.parameter_names.index(n)] *= 1.01
+    d = check_claims(model, "alpha", partner=stiff, monte_carlo_claims=False)
+    assert d.get("R2").margin == pytest.approx(np.log(1.01) - np.log(1.001), rel=1e-6)
+
+
+def test_skipped_monte_carlo_rows_name_the_role():
+    model = biodyn.models.fas7()
+    for role, ids in (
+        ("alpha", ["R9", "R10", "R10-lag"]),
+        ("beta", ["R9", "R11-literal", "R11-swapped", "R11-lag"]),
+    ):
+        rep = check_claims(model, role, monte_carlo_claims=False)
+        rows = [c for c in rep.claims if c.reading.startswith("skipped")]
+        assert [c.id for c in rows] == ids
+        assert all(c.holds is None and c.margin is None and c.applies_to == role for c in rows)
+        assert all(c.reading == "skipped (monte_carlo_claims=False)" for c in rows)
+
+
+def test_without_a_partner_the_comparisons_are_not_checkable(tmp_path):
+    # fas7 with its alpha set removed: beta has no partner
+    text = biodyn.models.builtin_path("fas7").read_text()
+    text = re.sub(r"\[parameter_sets\.alpha\].*?(?=\[parameter_sets\.beta\])", "", text, flags=re.S)
+    path = tmp_path / "fas7_beta_only.toml"
+    path.write_text(text.replace('default_set = "alpha"', 'default_set = "beta"'))
+    model = load_model(path)
+    assert model.parameter_set_names == ("beta",) or list(model.parameter_set_names) == ["beta"]
+    rep = check_claims(model, "beta", monte_carlo_claims=False)
+    assert rep.partner is None
+    rows = {c.id: c for c in rep.claims}
+    for cid in ("R2", "R3", "R3'", "D9", "D11", "D12", "D16"):
+        c = rows[cid]
+        assert (c.holds, c.margin, c.applies_to) == (None, None, "alpha+beta")
+        assert c.reading == "no partner set to compare with"
+
+
+def test_loss_factors_are_w_c_over_k_at_10_and_100_Hz():
+    model = biodyn.models.fas7()
+    rep = check_claims(model, "beta", monte_carlo_claims=False)
+    v = dict(zip(model.parameter_names, model.parameters("beta"), strict=True))
+    assert set(rep.loss_factors) == set(model.element_names)
+    for e, (lo, hi) in rep.loss_factors.items():
+        eta = v[f"c_{e}"] / v[f"k_{e}"] * 2 * np.pi
+        assert (lo, hi) == pytest.approx((10 * eta, 100 * eta), rel=1e-12)
+
+
+def test_refusals_name_the_problem():
+    model = biodyn.models.fas7()
+    with pytest.raises(biodyn.BiodynError, match=r"role must be 'alpha' or 'beta'; got 'gamma'"):
+        check_claims(model, "beta", role="gamma")
+    walk = biodyn.models.walk7()
+    with pytest.raises(biodyn.BiodynError, match=r"needs the fas7 parameters; walk7 lacks \['k_a'"):
+        check_claims(walk, walk.parameters(walk.default_set))
