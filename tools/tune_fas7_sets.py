@@ -76,8 +76,11 @@ from biodyn.vibration.frequency import displacements, response_arrays
 ROOT = Path(__file__).resolve().parents[1]
 TOML = ROOT / "src" / "biodyn" / "model" / "builtin" / "fas7.toml"
 BANDS = {"ankle": (16.0, 39.0), "midfoot": (51.0, 84.0), "toes": (99.0, 147.0)}
-F_T = np.geomspace(10.0, 200.0, 160)  # 1.9 % steps; band margins are 2 % in log
-F_AM = np.geomspace(0.1, 20.0, 140)
+# 0.23 % steps (0.41 % for the apparent mass) with parabolic interpolation. The 160- and
+# 140-point grids of issue 18 (1.9 %, 3.9 % steps) put beta's peaks up to 0.6 % (log) away from
+# the claims check's own grids, more than the margins the sets sit on (k18-sets)
+F_T = np.geomspace(10.0, 200.0, 1280)
+F_AM = np.geomspace(0.1, 20.0, 1280)
 F_FORCE = np.arange(2.0, 20.5, 1.0)
 F_COV = np.array([20.0, 40.0, 60.0, 80.0, 100.0])
 F_MC_GRID = np.arange(2.0, 101.0)  # the grid of biodyn.uncertainty.montecarlo.monte_carlo
@@ -720,8 +723,28 @@ def joint_start(joint: Joint) -> np.ndarray:
     return np.array([*x(joint.beta, START_BETA), START_SPLIT, *x(joint.alpha, START_ALPHA)])
 
 
-def shipped_start(joint: Joint, model: biodyn.Model) -> np.ndarray:
-    """The shipped sets in the decision variables (to refine them, ``--from-shipped``)."""
+# The sets of issue 18's second review (main before branch k18-sets, 4 digits as shipped then):
+# the start of the documented command that regenerates the shipped sets (``--from-previous``;
+# docs/models/fas7.md, "Parameter sets"). They came from an exploratory path that is not shipped.
+PREVIOUS = {
+    "alpha": dict(
+        k_a=172.1, k_b=463400.0, k_c=4772000.0, k_d=304000.0, k_e=9600.0, k_f=41400.0,
+        k_g=36700.0, k_h=42720.0, c_a=34.87, c_b=138.6, c_c=1201.0, c_d=80.66, c_e=39.28,
+        c_f=35.18, c_g=40.35, c_h=517.8, r_d=0.6667, m_b=7.8657, m_c=26.2239,
+    ),
+    "beta": dict(
+        k_a=1766000.0, k_b=346700.0, k_c=884100.0, k_d=272400.0, k_e=88880.0, k_f=91530.0,
+        k_g=93990.0, k_h=29670.0, c_a=3735.0, c_b=81.96, c_c=209.3, c_d=64.93, c_e=64.96,
+        c_f=59.26, c_g=97.49, c_h=567.9, r_d=0.6667, m_b=7.8657, m_c=26.2239,
+    ),
+}  # fmt: skip
+
+
+def shipped_start(
+    joint: Joint, model: biodyn.Model, sets: dict[str, dict[str, float]] | None = None
+) -> np.ndarray:
+    """The shipped sets (or ``sets``, e.g. :data:`PREVIOUS`) in the decision variables (to
+    refine them, ``--from-shipped``, ``--from-previous``)."""
     w = 2 * np.pi * F_LOSS
 
     def x(stage: Stage, p: np.ndarray) -> list[float]:
@@ -738,7 +761,10 @@ def shipped_start(joint: Joint, model: biodyn.Model) -> np.ndarray:
                 out.append(float(np.log10(v[n])))
         return out
 
-    pb, pa = model.parameters("beta"), model.parameters("alpha")
+    if sets is None:
+        pb, pa = model.parameters("beta"), model.parameters("alpha")
+    else:
+        pb, pa = (np.array([sets[s][n] for n in model.parameter_names]) for s in ("beta", "alpha"))
     share = float(pb[model.parameter_names.index("m_b")] / UPPER)
     return np.array([*x(joint.beta, pb), share, *x(joint.alpha, pa)])
 
@@ -749,7 +775,7 @@ def _violation(stage: Stage, x: np.ndarray) -> np.ndarray:
         i
         for i, n in enumerate(names)
         if not n.endswith("COV mod > 1.1 COV phase")
-        and not any(d in n for d in DROPPED)
+        and not any(d in n or d in f"{stage.which}: {n}" for d in DROPPED)
         and f"{stage.which}: {n}" not in ALPHA_REPORTED
     ]
     return np.clip(-g[keep], 0, None).sum(axis=0)
@@ -809,6 +835,102 @@ def local_search(
     return best
 
 
+def _kept_rows(stage: Stage, x: np.ndarray) -> tuple[list[str], np.ndarray]:
+    """The constraint rows :func:`_violation` sums (names, values ``(rows, S)``)."""
+    names, g = stage.constraint_rows(x)
+    keep = [
+        i
+        for i, n in enumerate(names)
+        if not n.endswith("COV mod > 1.1 COV phase")
+        and not any(d in n or d in f"{stage.which}: {n}" for d in DROPPED)
+        and f"{stage.which}: {n}" not in ALPHA_REPORTED
+    ]
+    return [names[i] for i in keep], g[keep]
+
+
+def project(
+    stage: Stage,
+    x0: np.ndarray,
+    steps: int,
+    clear: dict[str, float],
+    radius: float = 0.02,
+    default: float = 0.0,
+) -> np.ndarray:
+    """Move ``x0`` to the nearest point (L1, log10 units) where every constraint holds with the
+    extra clearance ``clear`` (constraint name -> margin; ``default`` for the others), by linear programs on central-difference
+    linearizations (issue 18, k18-sets; deterministic).
+
+    Each step linearizes every kept constraint at the current point (all ``2 n`` perturbed points
+    in one batched evaluation), solves ``min sum |dx|`` subject to ``g + J dx >= clearance`` and
+    ``|dx| <= radius`` (inside the bounds), and takes the step only if the total shortfall (the
+    violation below the clearances) falls; otherwise the radius halves.
+    """
+    from scipy.optimize import linprog
+
+    lo, hi = np.array(stage.bounds).T
+    x = np.clip(x0, lo, hi)
+    n = x.size
+    h = 1e-4
+    names, _ = _kept_rows(stage, x[None])
+    t = np.array([clear.get(nm, default) for nm in names])
+
+    def shortfall(g: np.ndarray) -> np.ndarray:
+        return np.clip(t[:, None] - g, 0, None).sum(axis=0)
+
+    for k in range(steps):
+        pts = np.vstack([x[None], x + h * np.eye(n), x - h * np.eye(n)])
+        _, g = _kept_rows(stage, pts)
+        g0, jac = g[:, 0], (g[:, 1 : n + 1] - g[:, n + 1 :]) / (2 * h)
+        s0 = float(shortfall(g0[:, None])[0])
+        print(f"{stage.which}: projection step {k}, shortfall {s0:.4g}", file=sys.stderr)
+        if s0 <= 0:
+            break
+        # variables dx = u - v, u, v >= 0; minimize sum(u + v); -J (u - v) <= g0 - t
+        a_ub = np.hstack([-jac, jac])
+        b_ub = g0 - t
+        bounds = [(0, max(min(radius, hi[i] - x[i]), 0)) for i in range(n)] + [
+            (0, max(min(radius, x[i] - lo[i]), 0)) for i in range(n)
+        ]
+        res = linprog(np.ones(2 * n), A_ub=a_ub, b_ub=b_ub, bounds=bounds, method="highs")
+        if res.status != 0:  # infeasible within the radius: reduce the shortfall instead
+            res = linprog(
+                np.concatenate([1e-3 * np.ones(2 * n), np.ones(t.size)]),
+                A_ub=np.hstack([a_ub, -np.eye(t.size)]),
+                b_ub=b_ub,
+                bounds=bounds + [(0, None)] * t.size,
+                method="highs",
+            )
+        dx = res.x[:n] - res.x[n : 2 * n]
+        x_new = np.clip(x + dx, lo, hi)
+        s_new = float(shortfall(_kept_rows(stage, x_new[None])[1])[0])
+        if s_new < s0:
+            x = x_new
+        else:
+            radius /= 2
+    return x
+
+
+#: clearances of the projection (k18-sets): the peak frequencies the claims check reads on its own
+#: grids (4000 points over 10-200 Hz: steps of 0.075 %; the apparent mass on 0.01 Hz: 0.2 % at
+#: 4.6 Hz) get 0.0015 beyond the constraint, every other constraint 0.0005, so that the claims
+#: hold after the values are rounded to 4 digits
+PROJECT_CLEAR = {
+    "ankle peak above band low": 0.0015,
+    "midfoot peak above band low": 0.0015,
+    "AM peak > 4.5 Hz": 0.0015,
+}
+PROJECT_DEFAULT = 0.0005
+
+
+def project_joint(joint: Joint, x0: np.ndarray, steps: int) -> np.ndarray:
+    """:func:`project` on beta, then on alpha against that beta (``--project N``)."""
+    xb = project(joint.beta, x0[: joint.nb], steps, PROJECT_CLEAR, default=PROJECT_DEFAULT)
+    joint.alpha.beta_p = joint.beta.full(xb)[0]
+    joint.alpha.split = float(xb[-1])
+    xa = project(joint.alpha, x0[joint.nb :], steps, PROJECT_CLEAR, default=PROJECT_DEFAULT)
+    return np.concatenate([xb, xa])
+
+
 def local_joint(joint: Joint, x0: np.ndarray, iters: int, seed: int) -> np.ndarray:
     """:func:`local_search` on beta, then on alpha against that beta."""
     xb = local_search(joint.beta, x0[: joint.nb], iters, seed)
@@ -855,6 +977,11 @@ def main() -> None:
         help="start from the sets in fas7.toml (to refine them) instead of the hand-made start",
     )
     ap.add_argument(
+        "--from-previous",
+        action="store_true",
+        help="start from the sets of issue 18's second review (PREVIOUS; the documented command)",
+    )
+    ap.add_argument(
         "--random", type=int, default=0, help="seeded random-search samples per set for the start"
     )
     ap.add_argument(
@@ -862,6 +989,13 @@ def main() -> None:
         type=int,
         default=0,
         help="batched local-search steps per set (instead of COBYLA; issue 18, second review)",
+    )
+    ap.add_argument(
+        "--project",
+        type=int,
+        default=0,
+        help="linear-programming projection steps per set onto the constraints with clearances "
+        "(deterministic; the shipped sets, k18-sets)",
     )
     ap.add_argument(
         "--drop",
@@ -894,11 +1028,18 @@ def main() -> None:
         print(split_table(model))
         return
     joint = Joint(model)
-    x0 = shipped_start(joint, model) if args.from_shipped else joint_start(joint)
+    if args.from_previous:
+        x0 = shipped_start(joint, model, PREVIOUS)
+    elif args.from_shipped:
+        x0 = shipped_start(joint, model)
+    else:
+        x0 = joint_start(joint)
     if args.random:
         x0 = random_start(joint, x0, args.random, args.seed)
-    if args.local:
-        x = local_joint(joint, x0, args.local, args.seed)
+    if args.local or args.project:
+        x = local_joint(joint, x0, args.local, args.seed) if args.local else x0
+        if args.project:
+            x = project_joint(joint, x, args.project)
         names, g = joint.constraint_rows(x)
         bad = [(n, float(v[0])) for n, v in zip(names, g, strict=True) if v[0] < 0]
         print("VIOLATED: " + ", ".join(f"{n} ({v:.3g})" for n, v in bad), file=sys.stderr)
@@ -911,14 +1052,14 @@ def main() -> None:
             model,
             "alpha",
             alpha,
-            "OUR transmissibility-driven estimate (weights alpha): Goggins peak bands, k_e = 9.6 kN/m, apparent-mass resonance below 1 Hz, tissue-like loss factors; which of the paper's statements hold: biodyn claims fas7 --params alpha (docs/models/fas7_claims.md)",
+            "OUR transmissibility-driven estimate (weights alpha): Goggins peak bands, k_e = 9.6 kN/m, apparent-mass resonance below 1 Hz, tissue-like loss factors, upper body damped like a standing body (U1); which of the paper's statements hold: biodyn claims fas7 --params alpha (docs/models/fas7_claims.md)",
         )
         + "\n"
         + fmt_set(
             model,
             "beta",
             beta,
-            "OUR transmissibility + apparent-mass estimate (weights beta): Goggins peak bands, apparent-mass resonance in 4.5-6.5 Hz carried by the upper body, tissue-like loss factors; which of the paper's statements hold: biodyn claims fas7 --params beta (docs/models/fas7_claims.md)",
+            "OUR transmissibility + apparent-mass estimate (weights beta): Goggins peak bands, apparent-mass resonance in 4.5-6.5 Hz carried by the upper body, tissue-like loss factors, upper body damped like a standing body (U1); which of the paper's statements hold: biodyn claims fas7 --params beta (docs/models/fas7_claims.md)",
         )
         + "# PARAMETER_SETS_END"
     )
