@@ -48,12 +48,12 @@ _CROSS = (
     "ankle peak is the foot with m_b on its stiffer soles and ligaments, and alpha's Goggins bands "
     "need its own foot: holding alpha's ligaments below beta's (candidate a5 of the catalogue's "
     "trade-off table) moves alpha's midfoot peak out of its band (tuner margin -0.33), so alpha's "
-    "k_b, k_c, k_d, c_b, c_c, c_d stay above beta's (measured: R2 -1.69, R3 and D9 -1.75)"
+    "k_b, k_c, c_b, c_c, c_d stay above beta's and k_d equals it (measured: R2 -1.60, R3 and D9 -1.67)"
 )
 _R3E = (
     "alpha's c_e is capped by its k_e = 9.6 kN/m and the heel-pad loss factor (at most 0.83 at "
-    "31.6 Hz: 40 N s/m); beta's heel pad carries its ankle peak (k_e 8.9e4 N/m, c_e 65 N s/m "
-    "at the lowest plantar loss factor the peak allows): margin -0.50"
+    "31.6 Hz: 40 N s/m); beta's heel pad carries its ankle peak (k_e 8.8e4 N/m, c_e 80 N s/m, "
+    "loss factor 0.18 at 31.6 Hz): margin -0.72"
 )
 _COV = (
     "known Monte Carlo conflict (docs/models/fas7_claims.md): over all 25 cells the phase COV "
@@ -72,21 +72,16 @@ KNOWN: dict[tuple[str, str], str] = {
     ("alpha", "D4b"): _D4B,
     ("beta", "D4b"): _D4B,
     ("beta", "D5"): (
-        "m_b rides on the foot (k_a 1.77e6 N/m = 51 x REF_K) so that the ankle peak survives a "
-        "standing-body c_h (U1): k_a more than a decade above the stand-in, margin -0.71"
+        "m_b rides on the foot (k_a 1.74e6 N/m = 50 x REF_K) so that the ankle peak survives a "
+        "standing-body c_h (U1): k_a more than a decade above the stand-in, margin -0.70"
     ),
     ("beta", "D7'"): (
-        "c_h 568 N s/m below REF_C 1050 (margin -0.61): a larger c_h damps the ankle peak, which "
-        "holds on a 0.07 % margin (G-ankle)"
+        "c_h 561 N s/m below REF_C 1050 (margin -0.62): a larger c_h damps the ankle peak, which "
+        "holds on a 0.14 % margin (G-ankle)"
     ),
     ("beta", "D4-sole"): (
         "the sole reading wants k_f above k_g, D15 ('rigidly connected ... as shown by k_c and "
-        "k_g') wants k_g the stiffest sole element in beta; D15 is the explicit one (margin -0.027)"
-    ),
-    ("beta", "G-midfoot"): (
-        "beta's midfoot peak 51.6 Hz is in the band but 0.8 % (log) inside it, not 2 %: it trades "
-        "against the apparent-mass peak (R8, margin +0.0002) and the ankle peak (G-ankle +0.0007), "
-        "all three on their bounds in the tuner (margin -0.0117)"
+        "k_g') wants k_g the stiffest sole element in beta; D15 is the explicit one (margin -0.030)"
     ),
     ("alpha", "R2"): _CROSS,
     ("beta", "R2"): _CROSS,
