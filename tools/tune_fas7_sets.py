@@ -965,6 +965,23 @@ def split_table(model: biodyn.Model) -> str:
     return "\n".join(lines)
 
 
+DESCRIPTIONS = {
+    "alpha": "OUR transmissibility-driven estimate (weights alpha): Goggins peak bands, k_e = 9.6 kN/m, apparent-mass resonance below 1 Hz, tissue-like loss factors, upper body damped like a standing body (U1); which of the paper's statements hold: biodyn claims fas7 --params alpha (docs/models/fas7_claims.md)",
+    "beta": "OUR transmissibility + apparent-mass estimate (weights beta): Goggins peak bands, apparent-mass resonance in 4.5-6.5 Hz carried by the upper body, tissue-like loss factors, upper body damped like a standing body (U1); which of the paper's statements hold: biodyn claims fas7 --params beta (docs/models/fas7_claims.md)",
+}
+
+
+def sets_block(model: biodyn.Model, alpha: np.ndarray, beta: np.ndarray) -> str:
+    """The PARAMETER_SETS block of fas7.toml for these two sets (what ``--write`` writes)."""
+    return (
+        "# PARAMETER_SETS_BEGIN (written by tools/tune_fas7_sets.py)\n"
+        + fmt_set(model, "alpha", alpha, DESCRIPTIONS["alpha"])
+        + "\n"
+        + fmt_set(model, "beta", beta, DESCRIPTIONS["beta"])
+        + "# PARAMETER_SETS_END"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", action="store_true", help="write the sets into fas7.toml")
@@ -1046,23 +1063,7 @@ def main() -> None:
     else:
         x = run_stage(joint, x0, args.seed, args.starts, args.maxiter)
     beta, alpha = joint.full(x)
-    block = (
-        "# PARAMETER_SETS_BEGIN (written by tools/tune_fas7_sets.py)\n"
-        + fmt_set(
-            model,
-            "alpha",
-            alpha,
-            "OUR transmissibility-driven estimate (weights alpha): Goggins peak bands, k_e = 9.6 kN/m, apparent-mass resonance below 1 Hz, tissue-like loss factors, upper body damped like a standing body (U1); which of the paper's statements hold: biodyn claims fas7 --params alpha (docs/models/fas7_claims.md)",
-        )
-        + "\n"
-        + fmt_set(
-            model,
-            "beta",
-            beta,
-            "OUR transmissibility + apparent-mass estimate (weights beta): Goggins peak bands, apparent-mass resonance in 4.5-6.5 Hz carried by the upper body, tissue-like loss factors, upper body damped like a standing body (U1); which of the paper's statements hold: biodyn claims fas7 --params beta (docs/models/fas7_claims.md)",
-        )
-        + "# PARAMETER_SETS_END"
-    )
+    block = sets_block(model, alpha, beta)
     print(block)
     if args.write:
         text = TOML.read_text()
