@@ -10,6 +10,7 @@ of a cached object would go unseen, docs/testing.md "Pitfall").
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from biodyn.uncertainty._claim_damping import (
     _zeta_for_peak,
     damping_claims,
     on_documented_mats,
+    with_layer_values,
 )
 from biodyn.uncertainty._claim_types import _Set
 from biodyn.uncertainty.claims import (
@@ -212,3 +214,57 @@ def test_documented_mats_are_layers_named_mat_under_the_base_elements():
             mdl, [0.01], np.concatenate([model.parameters("beta"), [k, c]])
         )
         assert r1.static_mass_kg - r0.static_mass_kg == pytest.approx(m, rel=1e-9)
+
+
+def test_documented_mats_cite_their_source():
+    # every number carries its source (fas7.toml's rule): the mats are the documented ones,
+    # not "user-defined layer" (the default of add_layer)
+    model = biodyn.models.fas7()
+    for mdl in on_documented_mats(model):
+        for s in mdl.parameter_set_names:
+            srcs = mdl.parameter_set(s).sources
+            assert (srcs["k_mat"], srcs["c_mat"]) == ("documented mat", "documented mat")
+        assert next(b for b in mdl.bodies if b.name == "mat").source == "documented mat"
+
+
+def test_layer_values_of_a_batch():
+    # a batch (S, n) of unlayered sets gets the layer's k and c appended to every row
+    model = biodyn.models.fas7()
+    p = np.stack([model.parameters("alpha"), model.parameters("beta"), model.parameters("beta")])
+    for mat, (k, c, _) in zip(on_documented_mats(model), DOCUMENTED_MATS, strict=True):
+        q = with_layer_values(mat, p)
+        assert q.shape == (3, p.shape[1] + 2)
+        assert q[:, : p.shape[1]] == pytest.approx(p, rel=0)
+        assert q[:, -2:] == pytest.approx(np.tile([k, c], (3, 1)), rel=0)
+        # the batched modes of the layered model are those of each row on its own
+        f, _ = mode_damping(mat, q)
+        for j in (0, 1):
+            f1, _ = mode_damping(mat, q[j])
+            assert f[j] == pytest.approx(f1[0], rel=1e-12, nan_ok=True)
+
+
+def _catalogue_quote(cid: str) -> str:
+    text = (Path(__file__).resolve().parents[2] / "docs" / "models" / "fas7_claims.md").read_text()
+    row = next(line for line in text.splitlines() if line.startswith(f"| {cid} |"))
+    return row.split(" | ")[1]
+
+
+@pytest.mark.parametrize("index", [0, 1])
+def test_U1_Z1_statements_are_the_catalogue_quotes(index):
+    # the JSON "statement" of a claim is the catalogue's quote (docs/models/fas7_claims.md)
+    c = damping_claims(_fas7_set())[index]
+    assert c.statement == _catalogue_quote(c.id)
+
+
+def test_Z1_reading_lists_one_row_per_model():
+    s = _fas7_set()
+    z1 = damping_claims(s)[1]
+    rows = least_damped_modes(s.m, s.p)
+    listed = z1.reading.split("(half the tendon loss factor ")[1].split("Ker 1981): ")[1]
+    listed = listed.split(". margin:")[0].split("; ")
+    assert len(listed) == len(rows)
+    for text, (where, z, f) in zip(listed, rows, strict=True):
+        name, nums = text.rsplit(": ", 1)
+        assert name == where
+        got = [float(x) for x in re.findall(_NUM, nums)]
+        assert got == pytest.approx([z, f], rel=2e-3, abs=0.051)
