@@ -45,10 +45,18 @@ mats, may be damped under ``ZETA_MODE_MIN`` (claim Z1). COBYLA then ends far fro
 ``--local N`` runs a seeded batched local search on the total violation instead (beta, then
 alpha against that beta); the shipped sets came from it (docs/models/fas7.md, "Parameter sets").
 
-Run ``nice -n 10 python tools/tune_fas7_sets.py --random 8192 --write`` to regenerate the sets in
-``src/biodyn/model/builtin/fas7.toml`` (between the PARAMETER_SETS markers); without ``--write``
-it prints them. ``--split-table`` prints how the shipped sets' peaks move with the m_b share.
-Seeded and deterministic; about 10 minutes on one shared core with ``--random 8192``.
+k18-sets: ``--project N`` moves each set (beta, then alpha against it) to the nearest point where
+every constraint holds with a clearance (linear programs on linearizations; deterministic). The
+shipped sets are regenerated, byte for byte, by (docs/models/fas7.md, "Parameter sets")::
+
+    python tools/tune_fas7_sets.py --from-previous --project 30 \
+        --drop "alpha: k_a x1.5" --drop "beta > alpha" --drop "alpha > beta" \
+        --drop "alpha: substitution" --write
+
+which starts from the sets of issue 18's second review (``PREVIOUS``). ``--write`` writes the
+sets into ``src/biodyn/model/builtin/fas7.toml`` (between the PARAMETER_SETS markers); without
+it they are printed. ``--split-table`` prints how the shipped sets' peaks move with the m_b share.
+The older paths (COBYLA, ``--random``, ``--local``) are seeded by ``--seed``.
 """
 
 from __future__ import annotations
