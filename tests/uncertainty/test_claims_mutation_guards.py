@@ -164,3 +164,87 @@ def test_refusals_name_the_problem():
     walk = biodyn.models.walk7()
     with pytest.raises(biodyn.BiodynError, match=r"needs the fas7 parameters; walk7 lacks \['k_a'"):
         check_claims(walk, walk.parameters(walk.default_set))
+
+
+def test_defaults_are_the_catalogue_monte_carlo():
+    # catalogue, "Before and after": Monte Carlo 1000 draws, seed 1, checked by default
+    import inspect
+
+    sig = inspect.signature(check_claims).parameters
+    assert (sig["n_draws"].default, sig["seed"].default) == (1000, 1)
+    assert sig["monte_carlo_claims"].default is True
+
+
+def test_monte_carlo_rows_use_the_given_draws_and_seed():
+    # R9 against the SD of |T| straight from the draws of the same Monte Carlo (20 draws, seed 3)
+    from biodyn.uncertainty.montecarlo import monte_carlo
+
+    model = biodyn.models.fas7()
+    rep = check_claims(model, "beta", n_draws=20, seed=3)
+    mc = monte_carlo(model, "beta", n=20, sd=0.2, seed=3, keep_responses=True)
+    f = mc.frequency_hz
+    t = np.abs(mc.response().transmissibility)[:, (f >= 10) & (f <= 100)]
+    worst = float(t.std(axis=0, ddof=1).mean(axis=0).max())
+    assert rep.get("R9").margin == pytest.approx(0.52 - worst, abs=1e-9)
+    assert rep.get("R9").applies_to == "both"
+    assert {c.id for c in rep.claims} >= {"R11-literal", "R11-swapped", "R11-lag"}
+
+
+def test_each_role_gets_its_statements_and_every_group_runs():
+    model = biodyn.models.fas7()
+    a = {c.id: c for c in check_claims(model, "alpha", monte_carlo_claims=False).claims}
+    b = {c.id: c for c in check_claims(model, "beta", monte_carlo_claims=False).claims}
+    # the catalogue's "applies to" column
+    assert {"R6", "D2", "D2-matters", "D6"} <= set(a) and not {"R8", "M3", "D7", "D15"} & set(a)
+    assert {"R8", "M3", "D7", "D7'", "D15"} <= set(b) and not {"R6", "D2", "D6"} & set(b)
+    for ids in (a, b):
+        for cid in ("G-ankle", "G-midfoot", "G-toes", "I1", "C1-k", "U1", "Z1", "D3", "D4-sole"):
+            assert ids[cid].holds is not None, cid
+        for cid in ("G-ankle", "G-midfoot", "G-toes", "U1", "Z1"):
+            assert ids[cid].applies_to == "both"
+    assert a["D2"].statement == _catalogue_quote("D2")
+
+
+def _catalogue_quote(cid: str) -> str:
+    row = next(line for line in CATALOGUE.splitlines() if line.startswith(f"| {cid} |"))
+    return row.split(" | ")[1].strip('"')
+
+
+def test_not_checkable_rows_of_a_report_are_the_table():
+    model = biodyn.models.fas7()
+    for role in ("alpha", "beta"):
+        rep = check_claims(model, role, monte_carlo_claims=False)
+        rows = {c.id: c for c in rep.claims}
+        for cid, who, quote, why in NOT_CHECKABLE:
+            if who in ("both", role):
+                c = rows[cid]
+                assert (c.statement, c.reading, c.applies_to) == (quote, why, who)
+                assert c.holds is None and c.margin is None
+        # placeholders of the skipped and partner-less rows are strings (the JSON contract)
+        assert all(isinstance(c.statement, str) and c.statement for c in rep.claims)
+
+
+def test_the_comparisons_are_the_same_from_either_side():
+    # alpha checked against beta and beta against alpha compare the same two sets
+    model = biodyn.models.fas7()
+    a = check_claims(model, "alpha", monte_carlo_claims=False)
+    b = check_claims(model, "beta", monte_carlo_claims=False)
+    for cid in ("R2", "R3", "R3'", "D9", "D11", "D12", "D16"):
+        assert a.get(cid).margin == pytest.approx(b.get(cid).margin, rel=1e-12), cid
+
+
+def test_identifiability_is_reported_for_every_k_and_c():
+    model = biodyn.models.fas7()
+    rep = check_claims(model, "alpha", monte_carlo_claims=False)
+    kc = {n for n in model.parameter_names if n[:2] in ("k_", "c_")}
+    assert set(rep.identifiability) == kc
+    # k_e against a direct x1.5 perturbation (|T| 10-100 Hz worst location, |AM| 2-20 Hz)
+    p = model.parameters("alpha").copy()
+    f, fa = np.arange(10.0, 101.0), np.arange(2.0, 21.0)
+    t0 = np.abs(biodyn.frequency_response(model, f, p).transmissibility)
+    a0 = np.abs(biodyn.frequency_response(model, fa, p).apparent_mass)
+    p[model.parameter_names.index("k_e")] *= 1.5
+    t1 = np.abs(biodyn.frequency_response(model, f, p).transmissibility)
+    a1 = np.abs(biodyn.frequency_response(model, fa, p).apparent_mass)
+    direct = max(np.sqrt(np.mean((t1 - t0) ** 2, axis=0)).max(), np.sqrt(np.mean((a1 - a0) ** 2)))
+    assert rep.identifiability["k_e"] == pytest.approx(direct, rel=1e-9)
