@@ -27,11 +27,6 @@ FloatArray = NDArray[np.float64]
 _Z95 = 1.959963984540054
 
 
-def _sum_of_squares(problem: _Problem, x: FloatArray, scale: dict[str, float]) -> float:
-    r_am, r_t = problem.raw_residuals(x)
-    return float(np.sum(problem.stacked(r_am, r_t, scale) ** 2))
-
-
 def _profile_one(
     problem: _Problem,
     x_hat: FloatArray,
