@@ -72,13 +72,14 @@ def _draw_relative(
 ) -> FloatArray:
     out = np.tile(p, (n, 1))
     nominal = p[idx]
+    if np.any(nominal <= 0):
+        raise BiodynError("the nominal values to draw about must be positive")
     vals = nominal * (1.0 + sd * rng.standard_normal((n, idx.size)))
     bad = vals <= 0
-    rounds = 0
-    while np.any(bad):  # rounds of redraws (not a loop over draws); each round redraws all bad
-        rounds += 1
-        if rounds > 1000:
-            raise BiodynError(f"sd {sd:g} is too large: draws keep coming out non-positive")
+    # rounds of redraws (not a loop over draws), each redrawing all bad values: with a positive
+    # nominal a value comes out non-positive with probability Phi(-1/sd) < 1/2, so the rounds
+    # end (after more than r of them with probability below n_values 2^-r)
+    while np.any(bad):
         cols = np.nonzero(bad)[1]
         vals[bad] = nominal[cols] * (1.0 + sd * rng.standard_normal(cols.size))
         bad = vals <= 0
