@@ -343,3 +343,55 @@ def test_check_tolerances_refuses_a_nyquist_at_ft4_with_the_documented_dict():
         f"the Nyquist frequency {fs / 2:g} Hz is below ISO 8041-1's ft4 = 1995 Hz of Wh: the "
         "upper skirt cannot be realized"
     )
+
+
+# ---------------------------------------------------------------------------- second round
+def test_a_custom_weighting_at_one_hertz_is_a_valid_filter():
+    # any positive rate is allowed once every corner is below 0.45 fs: a band of 0.01-0.2 Hz
+    # (a custom Weighting, passed through get_weighting) at fs = 1 Hz; its two sections are
+    # scipy's prewarped Butterworth designs
+    w = Weighting("Wslow", 0.01, 0.2, INF, INF, 1.0, INF, 1.0, INF, 1.0, 1.0, "-", "-")
+    sos = digital_filter(w, 1.0)
+    hp = scipy.signal.butter(2, 0.01, btype="high", fs=1.0, output="sos")[0]
+    lp = scipy.signal.butter(2, 0.2, btype="low", fs=1.0, output="sos")[0]
+    np.testing.assert_allclose(sos, np.stack([hp, lp]), rtol=1e-12, atol=1e-15)
+    # below 1 Hz the built-in weightings are refused for their corners, not for the rate
+    with pytest.raises(BiodynError, match=r"^weighting Wk has a corner at 100 Hz, too close"):
+        digital_filter("Wk", 0.5)
+
+
+@pytest.mark.parametrize("method", ["filter", "fft"])
+def test_integer_samples_give_float_results(method):
+    x = np.array([0, 3, -1, 4, 1, -5, 9, 2] * 8)  # integers
+    for name in ("none", "Wk"):
+        y, _ = weight_signal(x, 1000.0, name, method=method)
+        assert y.dtype == np.float64
+    y, _ = weight_signal(x, 1000.0, "none")
+    np.testing.assert_array_equal(y, x.astype(float))
+
+
+def test_a_rate_above_twice_ft4_is_checked_not_refused():
+    # Wk's ft4 = 158.5 Hz: fs = 400 Hz has its Nyquist frequency (200 Hz) above it, so the
+    # filter is compared band by band (and fails in the upper skirt), not refused for Nyquist
+    out = check_tolerances("Wk", 400.0)
+    assert out["passes"] is False and math.isfinite(out["worst_deviation_percent"])
+    assert out["reason"].startswith("the Wk filter at 400 Hz deviates ")
+    assert "Nyquist" not in out["reason"]
+
+
+def test_check_tolerances_evaluates_no_centre_below_ft1(monkeypatch):
+    # a filter 30 % high is outside every region's upper limit (+26 % in the tails too): the
+    # first centre evaluated is the first one named, and it must be ft1 = 10^-0.6 Hz
+    real = digital_filter
+
+    def high(name, fs):
+        sos = real(name, fs).copy()
+        sos[0, :3] *= 1.3
+        return sos
+
+    monkeypatch.setattr(wmod, "digital_filter", high)
+    out = check_tolerances("Wk", 1000.0)
+    assert out["reason"] == (
+        "the Wk filter at 1000 Hz deviates +30.0 % from the exact weighting at 0.2512 Hz, "
+        "outside ISO 8041-1's -21/+26 %"
+    )
