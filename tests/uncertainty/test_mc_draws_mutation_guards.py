@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.stats import truncnorm
+from tests.uncertainty._guards import finishes_within
 
 from biodyn.errors import BiodynError
 from biodyn.uncertainty.mc_draws import _draw_relative
@@ -23,7 +24,8 @@ def test_a_non_positive_nominal_value_is_refused_before_any_draw(nominal):
     p = np.array([2.0, nominal, 3.0])
     rng = np.random.default_rng(1)
     state = rng.bit_generator.state
-    with pytest.raises(BiodynError) as err:
+    # without the check a zero nominal would redraw zeros for ever: the guard fails it instead
+    with finishes_within(10.0, ": the redraw loop never ends"), pytest.raises(BiodynError) as err:
         _draw_relative(p, np.array([0, 1], dtype=np.intp), 10, 0.2, rng)
     assert str(err.value) == "the nominal values to draw about must be positive"
     assert rng.bit_generator.state == state  # nothing drawn
