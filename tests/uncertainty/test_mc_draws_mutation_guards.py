@@ -61,3 +61,18 @@ def test_a_zero_spread_gives_the_nominal_in_every_draw():
     p = np.array([0.5, 2.0])
     out = _draw_relative(p, np.array([0, 1], dtype=np.intp), 4, 0.0, np.random.default_rng(3))
     np.testing.assert_array_equal(out, np.tile(p, (4, 1)))
+
+
+def test_a_generator_seed_in_the_same_state_gives_the_same_seed_sequence():
+    # docs/montecarlo.md: the same seed gives bit-identical numbers; for a Generator "the same
+    # seed" is the same state, whose next integers become the SeedSequence's entropy
+    from biodyn.uncertainty.mc_draws import _seed_sequence
+
+    a = _seed_sequence(np.random.default_rng(11))
+    b = _seed_sequence(np.random.default_rng(11))
+    assert a.entropy == b.entropy
+    assert a.generate_state(4).tolist() == b.generate_state(4).tolist()
+    assert _seed_sequence(np.random.default_rng(12)).entropy != a.entropy
+    ss = np.random.SeedSequence(5)
+    assert _seed_sequence(ss) is ss
+    assert _seed_sequence(3).entropy == 3
