@@ -70,9 +70,9 @@ def test_a_generator_seed_in_the_same_state_gives_the_same_seed_sequence():
 
     a = _seed_sequence(np.random.default_rng(11))
     b = _seed_sequence(np.random.default_rng(11))
-    assert a.entropy == b.entropy
+    assert np.array_equal(a.entropy, b.entropy)
     assert a.generate_state(4).tolist() == b.generate_state(4).tolist()
-    assert _seed_sequence(np.random.default_rng(12)).entropy != a.entropy
+    assert not np.array_equal(_seed_sequence(np.random.default_rng(12)).entropy, a.entropy)
     ss = np.random.SeedSequence(5)
     assert _seed_sequence(ss) is ss
     assert _seed_sequence(3).entropy == 3
