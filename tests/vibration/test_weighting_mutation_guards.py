@@ -379,19 +379,22 @@ def test_a_rate_above_twice_ft4_is_checked_not_refused():
     assert "Nyquist" not in out["reason"]
 
 
-def test_check_tolerances_evaluates_no_centre_below_ft1(monkeypatch):
+@pytest.mark.parametrize(("name", "fs"), [("Wk", 1000.0), ("Wf", 100.0), ("Wh", 20000.0)])
+def test_check_tolerances_evaluates_no_centre_below_ft1(monkeypatch, name, fs):
     # a filter 30 % high is outside every region's upper limit (+26 % in the tails too): the
-    # first centre evaluated is the first one named, and it must be ft1 = 10^-0.6 Hz
+    # first centre evaluated is the first one named, and it must be ft1 (Wk 10^-0.6, Wf 10^-1.3,
+    # Wh 10^0.6 Hz: ISO 8041-1 Table 4)
     real = digital_filter
 
-    def high(name, fs):
-        sos = real(name, fs).copy()
+    def high(n, rate):
+        sos = real(n, rate).copy()
         sos[0, :3] *= 1.3
         return sos
 
     monkeypatch.setattr(wmod, "digital_filter", high)
-    out = check_tolerances("Wk", 1000.0)
+    out = check_tolerances(name, fs)
+    ft1 = ISO8041_TRANSITIONS_HZ[name][0]
     assert out["reason"] == (
-        "the Wk filter at 1000 Hz deviates +30.0 % from the exact weighting at 0.2512 Hz, "
-        "outside ISO 8041-1's -21/+26 %"
+        f"the {name} filter at {fs:g} Hz deviates +30.0 % from the exact weighting at "
+        f"{ft1:.4g} Hz, outside ISO 8041-1's -21/+26 %"
     )
