@@ -143,3 +143,31 @@ def test_a_failing_first_block_still_joins_the_others():
         _threads.run_split(fn, 9)
     assert sorted(finished) == [3, 6]
     assert threading.active_count() == before
+
+
+def test_a_new_thread_is_not_serial_and_one_thread_is_one():
+    # a thread that never entered a serial region uses the process setting (it is not serial by
+    # default, and has no "serial" attribute yet); a setting of 1 gives exactly 1
+    _threads.set_threads(3)
+    seen = []
+    t = threading.Thread(target=lambda: seen.append(_threads.thread_count()))
+    t.start()
+    t.join()
+    assert seen == [3]
+    _threads.set_threads(1)
+    assert _threads.thread_count() == 1
+
+
+def test_run_split_by_default_gives_every_item_its_own_thread_if_there_are_enough():
+    # min_per_thread defaults to 1: three items on four threads run as three blocks of one
+    seen = []
+    lock = threading.Lock()
+
+    def fn(lo, hi):
+        with lock:
+            seen.append((lo, hi))
+
+    with _threads.threads(4):
+        assert _threads.run_split(fn, 3) == 3
+        assert _threads.run_split(lambda lo, hi: None, 3, min_per_thread=1) == 3
+    assert sorted(seen) == [(0, 1), (1, 2), (2, 3)]
