@@ -5,10 +5,13 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
-from biodyn.cli._common import check_input_file, check_outputs, resolve_model
+from biodyn.cli._common import check_input_file, check_outputs, float_type, resolve_model
 from biodyn.cli._options import (
+    add_int_option,
     add_layer_argument,
     add_out_option,
     add_params_argument,
@@ -18,6 +21,10 @@ from biodyn.errors import BiodynError
 from biodyn.io.output import protected_inputs
 
 __all__ = ["register"]
+
+#: the report's bound on exposure draws (biodyn.report_exposure.MAX_EXPOSURE_DRAWS; not imported
+#: here so that ``biodyn --help`` loads no analysis module)
+_MAX_DRAWS = 10_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg,unused-ignore]
@@ -32,6 +39,23 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg,
     add_params_argument(p, compare=True)
     add_layer_argument(p)
     p.add_argument("--accel", metavar="FILE", help="plate acceleration for the exposure section")
+    p.add_argument(
+        "--duration-h",
+        type=float_type("--duration-h", 0.0, low_open=True),
+        default=None,
+        metavar="H",
+        help="daily exposure duration in hours for the exposure section (Directive verdicts, "
+        "A(8)); overrides [exposure] duration_h",
+    )
+    add_int_option(
+        p,
+        "--n",
+        2,
+        None,
+        "exposure with uncertainty: N parameter draws for the exposure section (needs a "
+        "duration); overrides [exposure] n",
+        high=_MAX_DRAWS,
+    )
     add_seed_option(p, "any random step", default=None, default_text="default: config or 0")
     add_out_option(p, "FILE.html", "where to write the page", required=True)
     p.set_defaults(func=_report)
@@ -53,6 +77,7 @@ def _report(args: argparse.Namespace) -> int:
         cfg = load_config(args.study)
         if args.seed is not None:
             cfg = replace(cfg, seed=args.seed)
+        cfg = replace(cfg, exposure=_exposure_overrides(args, cfg.exposure, cfg.sections))
     else:
         if args.accel:
             check_input_file(args.accel, "plate acceleration file (CSV or C3D)", "--accel")
@@ -69,7 +94,9 @@ def _report(args: argparse.Namespace) -> int:
             seed=args.seed or 0,
             sections=sections,
             layer=tuple(args.layer) if args.layer else None,
-            exposure={"record": args.accel} if args.accel else {},
+            exposure=_exposure_overrides(
+                args, {"record": args.accel} if args.accel else {}, sections
+            ),
         )
     command = shlex.join(_argv(args))
     with protected_inputs(_config_inputs(cfg)):  # the page never replaces a file it reads
@@ -79,13 +106,38 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _exposure_overrides(
+    args: argparse.Namespace, exposure: Mapping[str, Any], sections: tuple[str, ...]
+) -> dict[str, Any]:
+    """``[exposure]`` with ``--duration-h`` and ``--n`` put over the configuration's values."""
+    out = dict(exposure)
+    given = [o for o, v in (("--duration-h", args.duration_h), ("--n", args.n)) if v is not None]
+    if not given:
+        return out
+    if "exposure" not in sections:
+        raise BiodynError(
+            f"{given[0]} sets the exposure section, which this study does not have (sections: "
+            f'{", ".join(sections)}); add "exposure" to [report] sections'
+        )
+    if args.duration_h is not None:
+        out["duration_h"] = float(args.duration_h)
+    if args.n is not None:
+        out["n"] = int(args.n)
+    if out.get("n") is not None and out.get("duration_h") is None:
+        raise BiodynError(
+            "--n (exposure with uncertainty) needs the daily exposure in hours for A(8) and the "
+            "VDV of the day: give --duration-h H (or [exposure] duration_h)"
+        )
+    return out
+
+
 def _config_inputs(cfg: object) -> list[tuple[str, str]]:
     """The files a configuration names (model, parameter files, records, curves)."""
     base = Path(getattr(cfg, "base_dir", "."))
     named = [("model file", getattr(cfg, "model", ""))]
     named += [("parameter file", p) for p in getattr(cfg, "params", ())]
     for table in ("exposure", "walking", "fit"):
-        for key in ("record", "data"):
+        for key in ("record", "data", "from_fit"):
             value = getattr(cfg, table, {}).get(key)
             if isinstance(value, str):
                 named.append((f"[{table}] {key}", value))
@@ -107,6 +159,10 @@ def _argv(args: argparse.Namespace) -> list[str]:
         out += ["--layer", *(f"{v:g}" for v in args.layer)]
     if args.accel:
         out += ["--accel", args.accel]
+    if args.duration_h is not None:
+        out += ["--duration-h", repr(args.duration_h)]
+    if args.n is not None:
+        out += ["--n", str(args.n)]
     if args.seed is not None:
         out += ["--seed", str(args.seed)]
     out += ["--out", args.out]
