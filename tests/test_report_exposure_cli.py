@@ -15,13 +15,13 @@ import re
 
 import numpy as np
 import pytest
-from test_report import _provenance
-from test_report_exposure import _one, _tables
 
 import biodyn
 from biodyn.cli import main
 from biodyn.uncertainty.exposure_mc import exposure_uncertainty
 from biodyn.vibration.exposure import example_record, exposure
+from test_report import _provenance
+from test_report_exposure import _one, _tables
 
 REL = 5e-4  # the page's %.4g
 STUDY = '[report]\nparams = ["beta"]\nsections = ["exposure"]\nseed = 3\n[exposure]\n'

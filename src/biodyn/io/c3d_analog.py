@@ -100,11 +100,17 @@ def _parse(body: bytes, proc: int, p: Path) -> dict[str, dict[str, Any]]:
             break
         name = body[i + 2 : i + 2 + abs(nchar)].decode("latin-1").strip().upper()
         j = i + 2 + abs(nchar)
-        (offset,) = struct.unpack(end + "h", body[j : j + 2])
-        if gid < 0:
-            groups[-gid] = name
-        else:
-            params.setdefault(gid, {})[name] = _value(body, j + 2, proc, end)
+        try:
+            (offset,) = struct.unpack(end + "h", body[j : j + 2])
+            if gid < 0:
+                groups[-gid] = name
+            else:
+                params.setdefault(gid, {})[name] = _value(body, j + 2, proc, end)
+        except (struct.error, ValueError, IndexError):
+            raise DataFileError(
+                f"C3D file {p}: its parameter section ends inside {name!r} (the file is "
+                "truncated, or the section's header counts too few 512-byte blocks)"
+            ) from None
         if offset <= 0:
             break
         i = j + offset
@@ -120,6 +126,8 @@ def _value(body: bytes, k: int, proc: int, end: str) -> Any:
     count = int(np.prod(dims)) if dims else 1
     size = abs(typ) * count
     raw = body[k : k + size]
+    if len(raw) < size:
+        raise ValueError("the value runs past the parameter section")
     if typ == -1:  # characters: dims[0] the length of each string
         if not dims:
             return [raw.decode("latin-1").rstrip()]
@@ -164,6 +172,12 @@ class C3DAnalogReader:
         scale = _per_channel(an.get("SCALE"), used, 1.0)
         offset = _per_channel(an.get("OFFSET"), used, 0.0)
         self.indices = list(indices)
+        missing = [i for i in self.indices if not 0 <= i < len(self.labels)]
+        if missing:
+            raise DataFileError(
+                f"C3D file {self.path}: no analog channel {missing[0]} (channels count from 0 "
+                f"here, {len(self.labels)} labelled of ANALOG:USED {used})"
+            )
         check_offsets(self.path, [self.labels[i] for i in self.indices], offset[self.indices])
         self.scale = (scale * gen)[self.indices]
         self.offset = offset[self.indices]
