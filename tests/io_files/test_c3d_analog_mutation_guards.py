@@ -463,9 +463,46 @@ def test_padding_never_counts_frames_larger_than_a_block(tmp_path):
     write(p, ps, bytes(602 * 2), points=75, analog_per_frame=1)  # two frames of zeros
     rd = C3DAnalogReader(p, [0])
     assert rd.frame_bytes == 602 and rd.n_frames == 2
-    # 255 bytes a frame: one frame of zeros at the end fits in the last block, and is padding
-    write(p, ps, bytes(0) + frames_i2(np.ones((3, 1))) + bytes(2), analog_per_frame=1)
+    # 298 bytes a frame (37 points, one channel): one frame of zeros at the end fits in the
+    # last block (298 < 512), and is padding; a second does not (596 > 511)
+    one = np.ones(37 * 4 + 1, dtype=int)
+    write(p, ps, frames_i2(np.concatenate([one, one, one, np.zeros(149, int)])), points=37,
+          analog_per_frame=1)  # fmt: skip
+    rd = C3DAnalogReader(p, [0])
+    assert rd.frame_bytes == 298 and rd.n_frames == 3
+    write(p, ps, frames_i2(np.concatenate([one, one, np.zeros(298, int)])), points=37,
+          analog_per_frame=1)  # fmt: skip
     assert C3DAnalogReader(p, [0]).n_frames == 3
+
+
+def test_padding_is_less_than_a_block(tmp_path):
+    # padding fills the last 512-byte block, so it is at most 511 bytes: with frames of 2 bytes
+    # at most 255 zero frames are padding; a 256th zero frame before them is data (a record may
+    # be zero), and a tail of zeros longer than the block is counted so
+    ps = analog_params(used=1, labels=("a",), frames=-1)
+    p = tmp_path / "z.c3d"
+    write(p, ps, frames_i2(np.concatenate([[5, 6, 7], np.zeros(256, int)])), analog_per_frame=1)
+    assert C3DAnalogReader(p, [0]).n_frames == 3 + 1
+    write(p, ps, frames_i2(np.concatenate([[5], np.zeros(600, int)])), analog_per_frame=1)
+    assert C3DAnalogReader(p, [0]).n_frames == 1 + 600 - 255
+    # frames of 512 bytes (one block each: 252 channels and a point): no frame is padding
+    labels = tuple(f"c{i}" for i in range(252))
+    ps = analog_params(used=252, labels=labels, frames=-1)
+    write(p, ps, bytes(2 * 512), points=1, analog_per_frame=252)
+    rd = C3DAnalogReader(p, [251])
+    assert rd.frame_bytes == 512 and rd.n_frames == 2
+
+
+def test_padding_of_frames_that_do_not_divide_the_block(tmp_path):
+    # 6-byte frames (three channels) padded to the 512-byte block: the block's last 2 bytes are
+    # no whole frame and must not be read as one; the 65535 count gives the 40 data frames
+    ps = analog_params(used=3, labels=("a", "b", "c"), frames=-1)
+    p = tmp_path / "six.c3d"
+    vals = np.arange(1, 3 * 40 + 1).reshape(40, 3)
+    write(p, ps, frames_i2(vals).ljust(512, b"\x00"), analog_per_frame=3)
+    rd = C3DAnalogReader(p, [2, 0])
+    assert rd.n_frames == 40
+    np.testing.assert_array_equal(np.concatenate(list(rd.chunks())), vals[:, [2, 0]])
 
 
 def test_a_file_cut_after_opening_is_refused_while_reading(tmp_path):
