@@ -541,3 +541,31 @@ def test_non_numeric_analog_values_fall_back_to_defaults(tmp_path):
     rd = C3DAnalogReader(p, [0])
     assert rd.fs_hz == 20.0
     np.testing.assert_array_equal(np.concatenate(list(rd.chunks()))[:, 0], [3.0, 4.0])
+
+
+def test_a_zero_point_scale_is_integer_data(tmp_path):
+    # only a negative POINT scale means floats; 0 (no points to scale) is integer data
+    ps = analog_params(used=1, labels=("a",))
+    p = tmp_path / "zero.c3d"
+    write(p, ps, frames_i2([[-7], [9]]), analog_per_frame=1, last=2, point_scale=0.0)
+    rd = C3DAnalogReader(p, [0])
+    assert not rd.floating and rd.word == 2
+    np.testing.assert_array_equal(np.concatenate(list(rd.chunks()))[:, 0], [-7.0, 9.0])
+
+
+def test_blocks_of_4096_frames_by_default(tmp_path):
+    # the documented block: 4096 frames at a time (docs/exposure.md), the rest in the last
+    ps = analog_params(used=1, labels=("a",), frames=5000)
+    p = tmp_path / "b.c3d"
+    write(p, ps, frames_i2(np.arange(5000) % 100), analog_per_frame=1)
+    rd = C3DAnalogReader(p, [0])
+    assert rd.chunk_frames == 4096
+    assert [c.shape[0] for c in rd.chunks()] == [4096, 904]
+
+
+def test_trial_words_above_32767_are_unsigned(tmp_path):
+    # the end field's low word 40,000 is stored as -25,536: read unsigned, frames 1..40,000
+    ps = analog_params(used=1, labels=("a",)) + _trial([1, 0], [40000 - 65536, 0])
+    p = tmp_path / "w.c3d"
+    write(p, ps, frames_i2(np.arange(40000) % 1000), analog_per_frame=1, last=1)
+    assert C3DAnalogReader(p, [0]).n_frames == 40000

@@ -134,7 +134,7 @@ def _value(body: bytes, k: int, proc: int, end: str) -> Any:
         n = dims[0]
         if n == 0 or not raw:
             return []
-        return [raw[s : s + n].decode("latin-1").rstrip() for s in range(0, len(raw), n)] or [""]
+        return [raw[s : s + n].decode("latin-1").rstrip() for s in range(0, len(raw), n)]
     if typ == 1:
         return np.frombuffer(raw, dtype=np.uint8).astype(float)
     if typ == 2:
