@@ -186,7 +186,8 @@ class MetricsAccumulator:
         self.sum2 += sq.sum(axis=0)
         self.sum4 += np.einsum("ij,ij->j", sq, sq)
         if aw.size:
-            self.peak = np.maximum(self.peak, np.sqrt(sq.max(axis=0)))
+            # |a_w| itself, not the root of its square: 1e200 is named as such, not as inf
+            self.peak = np.maximum(self.peak, np.abs(aw).max(axis=0))
         ext = np.concatenate([self.tail, sq])
         if ext.shape[0] >= self.n_win:
             c = np.concatenate([np.zeros((1, self.n_cols)), np.cumsum(ext, axis=0)])
@@ -267,6 +268,8 @@ def foot_acceleration_stream(
         x = np.asarray(chunk, dtype=float).reshape(-1)
         if not np.all(np.isfinite(x)):
             raise DataFileError("the acceleration contains NaN or infinite values")
+        if x.size == 0:  # a piece of no samples (scipy's filters refuse an empty input)
+            continue
         n_in += x.size
         plate.append(x)
         y = sys.push(x)
@@ -460,6 +463,8 @@ def vdv_draws(
             x = np.asarray(chunk, dtype=float).reshape(-1)
             if not np.all(np.isfinite(x)):
                 raise DataFileError("the acceleration contains NaN or infinite values")
+            if x.size == 0:  # a piece of no samples (scipy's filters refuse an empty input)
+                continue
             n_in += x.size
             feed(x)
         if n_in and shared.lookahead:  # resample_poly pads the end with zeros
