@@ -506,13 +506,15 @@ def test_padding_of_frames_that_do_not_divide_the_block(tmp_path):
 
 
 def test_a_file_cut_after_opening_is_refused_while_reading(tmp_path):
-    ps = analog_params(used=1, labels=("a",), frames=4)
+    # frames of two channels (4 bytes); the file loses half of its last frame after the count
+    # was checked: the block read is short by 2 bytes, refused, never reshaped
+    ps = analog_params(used=2, labels=("a", "b"), frames=4)
     p = tmp_path / "c.c3d"
-    write(p, ps, frames_i2([[1], [2], [3], [4]]), analog_per_frame=1)
-    rd = C3DAnalogReader(p, [0], chunk_frames=3)
-    p.write_bytes(p.read_bytes()[:-2])  # the last frame gone after the count was checked
+    write(p, ps, frames_i2([[1, -1], [2, -2], [3, -3], [4, -4]]), analog_per_frame=2)
+    rd = C3DAnalogReader(p, [1], chunk_frames=3)
+    p.write_bytes(p.read_bytes()[:-2])
     chunks = rd.chunks()
-    np.testing.assert_array_equal(next(chunks)[:, 0], [1, 2, 3])
+    np.testing.assert_array_equal(next(chunks)[:, 0], [-1, -2, -3])
     with pytest.raises(DataFileError, match="truncated in its data section"):
         next(chunks)
 
