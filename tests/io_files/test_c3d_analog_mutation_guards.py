@@ -438,8 +438,16 @@ def test_padding_of_the_last_block_is_allowed_and_more_is_refused(tmp_path):
     write(p, ps, frames_i2(np.ones((3 + 257, 1))), analog_per_frame=1)
     assert C3DAnalogReader(p, [0]).n_frames == 3
     write(p, ps, frames_i2(np.ones((3 + 258, 1))), analog_per_frame=1)
-    with pytest.raises(DataFileError, match="count 3 frames but the data section holds 261"):
+    with pytest.raises(DataFileError) as e:
         C3DAnalogReader(p, [0])
+    assert str(e.value) == (
+        f"C3D file {p}: its parameters count 3 frames but the data section holds 261: a 16-bit "
+        "frame count that wrapped? (a record over 65,535 frames needs TRIAL:ACTUAL_START_FIELD "
+        "and ACTUAL_END_FIELD, or POINT:FRAMES 65535)"
+    )
+    # a stray byte after the allowed padding is no frame: still 260 whole frames, accepted
+    write(p, ps, frames_i2(np.ones((3 + 257, 1))) + b"\x07", analog_per_frame=1)
+    assert C3DAnalogReader(p, [0]).n_frames == 3
 
 
 def test_the_65535_count_without_trailing_zeros_keeps_every_frame(tmp_path):
@@ -528,9 +536,11 @@ def test_check_offsets_names_every_negative_channel():
     check_offsets(Path("x.c3d"), ["a", "b"], [0, 7])  # zero and positive pass
     with pytest.raises(DataFileError) as e:
         check_offsets(Path("x.c3d"), ["a", "b", "c"], [-1, 0, -20])
-    msg = str(e.value)
-    assert msg.startswith("C3D file x.c3d: channel a (-1), c (-20) has a negative ANALOG:OFFSET")
-    assert "b (" not in msg
+    assert str(e.value) == (
+        "C3D file x.c3d: channel a (-1), c (-20) has a negative ANALOG:OFFSET, whose sign C3D "
+        "readers disagree on (ezc3d subtracts its absolute value); rewrite the channel with "
+        "offset 0 (or a positive offset) to use it"
+    )
 
 
 def test_non_numeric_analog_values_fall_back_to_defaults(tmp_path):
@@ -571,3 +581,36 @@ def test_trial_words_above_32767_are_unsigned(tmp_path):
     p = tmp_path / "w.c3d"
     write(p, ps, frames_i2(np.arange(40000) % 1000), analog_per_frame=1, last=1)
     assert C3DAnalogReader(p, [0]).n_frames == 40000
+
+
+def test_files_without_an_analog_or_point_group(tmp_path):
+    # no ANALOG group: no labels, no channels (biodyn.io.acceleration then says "no analog
+    # channels"); no POINT group: the header's counts and data start
+    p = tmp_path / "np.c3d"
+    write(p, [group("POINT", 1), param("USED", 1, 2, [], _i2([0]))], frames_i2([[0]] * 4),
+          points=0, analog_per_frame=0, first=1, last=0)  # fmt: skip
+    rd = C3DAnalogReader(p, [])
+    assert rd.labels == [] and rd.n_analog == 0 and rd.n_frames == 0
+    with pytest.raises(DataFileError, match="no analog channel 0"):
+        C3DAnalogReader(p, [0])
+    ps = [group("ANALOG", 2), param("USED", 2, 2, [], _i2([1])),
+          param("LABELS", 2, -1, [4, 1], chars(["a"], 4))]  # fmt: skip
+    write(p, ps, frames_i2([[4], [5], [6]]), analog_per_frame=1, last=3)
+    rd = C3DAnalogReader(p, [0])
+    assert rd.n_frames == 3
+    np.testing.assert_array_equal(np.concatenate(list(rd.chunks()))[:, 0], [4, 5, 6])
+    # an ANALOG group without LABELS: no labelled channel
+    ps = [group("POINT", 1), group("ANALOG", 2), param("USED", 2, 2, [], _i2([1]))]
+    write(p, ps, frames_i2([[4]]), analog_per_frame=1, last=1)
+    assert C3DAnalogReader(p, []).labels == []
+
+
+def test_a_floating_point_frame_count_above_65535(tmp_path):
+    # POINT:FRAMES written as a float (as some writers do for long records) is taken as it is,
+    # not as a 16-bit word: 70,000 frames
+    ps = analog_params(used=1, labels=("a",))
+    ps.insert(1, param("FRAMES", 1, 4, [], _f4([70000.0])))
+    p = tmp_path / "fl.c3d"
+    write(p, ps, frames_i2(np.arange(70000) % 7), analog_per_frame=1, last=1)
+    rd = C3DAnalogReader(p, [0])
+    assert rd.n_frames == 70000
