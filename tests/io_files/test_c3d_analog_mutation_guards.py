@@ -246,8 +246,41 @@ def test_a_section_longer_than_said_is_cut_at_its_blocks(tmp_path):
     assert c3d_parameters(p)[1]["X"]["LATE"].tolist() == [1.0]
     short = param("PAD", 3, 1, [236, 2], bytes(472))  # LATE starts at byte 500, ends past 508
     write(p, [*ps[:2], short, ps[3]], nblocks=1)
-    with pytest.raises(DataFileError, match="parameter section ends inside 'LATE'"):
+    with pytest.raises(DataFileError) as e:
         c3d_parameters(p)
+    assert str(e.value) == (
+        f"C3D file {p}: its parameter section ends inside 'LATE' (the file is truncated, or "
+        "the section's header counts too few 512-byte blocks)"
+    )
+    # an item whose first two bytes (count and group) are the section's last two: cut too
+    pad = param("PAD", 3, 1, [239, 2], bytes(478))  # 490 bytes: the next item starts at 506
+    write(p, [*ps[:2], pad, ps[3]], nblocks=1)
+    assert len(b"".join([*ps[:2], pad])) == 506
+    with pytest.raises(DataFileError, match="ends inside ''"):
+        c3d_parameters(p)
+
+
+def test_group_id_zero_is_no_group(tmp_path):
+    # groups have negative ids, parameters positive; an item of id 0 belongs to no group
+    ps = [group("POINT", 1), param("ODD", 0, 2, [], _i2([1])), group("ANALOG", 2)]
+    p = tmp_path / "g0.c3d"
+    write(p, ps)
+    assert c3d_parameters(p)[1] == {"POINT": {}, "ANALOG": {}}
+
+
+def test_the_reader_names_the_file_of_a_negative_offset(tmp_path):
+    ps = analog_params(used=1, labels=("a",), offset=[-3])
+    p = tmp_path / "neg.c3d"
+    write(p, ps, frames_i2([[1]]), analog_per_frame=1)
+    with pytest.raises(DataFileError, match=f"^C3D file {p}: channel a \\(-3\\) has a negative"):
+        C3DAnalogReader(p, [0])
+
+
+def test_first_value_or_the_default():
+    from biodyn.io.c3d_analog import _first
+
+    assert _first([3.0, 4.0], None) == 3.0 and _first(np.array([[2.0]]), None) == 2.0
+    assert _first(None, 7) == 7 and _first([], 7) == 7 and _first(["x"], 7) == 7
 
 
 def test_an_index_outside_the_channels_is_refused(tmp_path):
@@ -345,9 +378,12 @@ def test_samples_per_frame_from_the_analog_count(tmp_path):
     write(p, ps, frames_i2([[7], [8]]), analog_per_frame=1, spf=0, last=2)
     rd = C3DAnalogReader(p, [0])
     assert rd.spf == 1 and rd.fs_hz == 100.0 and rd.n_samples == 2
-    # an analog count of 0 in the header leaves word 10 as it is
+    # an analog count of 0 in the header leaves word 10 as it is (and 0 there is 1)
     write(p, ps, frames_i2([[7, 9], [8, 1]]), analog_per_frame=0, spf=2, last=2)
     assert C3DAnalogReader(p, [0]).spf == 2
+    write(p, ps, frames_i2([[7], [8]]), analog_per_frame=0, spf=0, last=2)
+    rd = C3DAnalogReader(p, [0])
+    assert rd.spf == 1 and rd.n_samples == 2
 
 
 @pytest.mark.parametrize(("fmt", "unsigned"), [("unsigned", True), (" UNSIGNED ", True),
