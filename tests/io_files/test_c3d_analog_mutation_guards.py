@@ -258,6 +258,10 @@ def test_a_section_longer_than_said_is_cut_at_its_blocks(tmp_path):
     assert len(b"".join([*ps[:2], pad])) == 506
     with pytest.raises(DataFileError, match="ends inside ''"):
         c3d_parameters(p)
+    # an item starting on the section's last byte: outside it (one byte is no item header)
+    pad = param("PADS", 3, 1, [239, 2], bytes(478))  # 491 bytes: the next item starts at 507
+    write(p, [*ps[:2], pad, ps[3]], nblocks=1)
+    assert set(c3d_parameters(p)[1]["X"]) == {"PADS"}
 
 
 def test_group_id_zero_is_no_group(tmp_path):
