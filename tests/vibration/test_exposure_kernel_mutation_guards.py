@@ -138,3 +138,16 @@ def test_switch_and_cache(monkeypatch):
     assert k.targetoptions.get("nogil") is True
     assert k.targetoptions.get("error_model") == "numpy"
     assert type(k._cache).__name__ != "NullCache"
+
+
+def test_without_numba_the_kernel_is_none_and_remembered(monkeypatch):
+    # numba not importable (sys.modules entry None makes the import fail): None, cached, so the
+    # numpy route is used and the import is not retried on every record
+    import sys
+
+    monkeypatch.delenv("BIODYN_NO_NUMBA", raising=False)
+    monkeypatch.setattr(ek, "_KERNEL", {})
+    monkeypatch.setitem(sys.modules, "numba", None)
+    assert ek.modal_vdv_kernel() is None
+    assert ek._KERNEL == {"fn": None}
+    assert ek.modal_vdv_kernel() is None
