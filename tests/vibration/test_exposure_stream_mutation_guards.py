@@ -53,7 +53,7 @@ def test_metrics_of_a_sine_in_closed_form(sizes):
     np.testing.assert_allclose(v["crest_factor"], np.sqrt(2), rtol=1e-12)
 
 
-@pytest.mark.parametrize("sizes", [[], [300, 2], [1] * 40, [1200, 1]])
+@pytest.mark.parametrize("sizes", [[], [300, 2], [1] * 40, [1200, 1], [175], [7] * 60])
 def test_mtvv_of_a_burst_in_closed_form(sizes):
     # zeros, a burst of 1 m/s^2 for half the window, zeros: the largest 1-s mean square is 1/2;
     # the burst lies across chunk boundaries, and the window spans more than one chunk
@@ -70,6 +70,31 @@ def test_mtvv_of_a_burst_in_closed_form(sizes):
     assert v["rms_ms2"][0] == pytest.approx(rms, rel=1e-12)
     assert v["crest_factor"][0] == pytest.approx(3 / rms, rel=1e-12)
     assert v["vdv_ms175"][0] == pytest.approx(((50 + 81) / fs) ** 0.25, rel=1e-12)
+
+
+@pytest.mark.parametrize("cut", [150, 151, 249, 250])
+def test_a_burst_of_one_window_across_a_boundary(cut):
+    # a burst of exactly the window's length: only the window covering all of it has mean
+    # square 1; the tail carried across the cut must hold the window's last n - 1 samples
+    a = np.zeros((400, 1))
+    a[150:250] = 1.0
+    acc = es.MetricsAccumulator(1, 100)
+    acc.push(a[:cut])
+    acc.push(a[cut:])
+    assert acc.values(100.0)["mtvv_ms2"][0] == pytest.approx(1.0, rel=1e-12)
+
+
+def test_overflow_in_a_push_does_not_warn():
+    # squares beyond double precision give inf and inf - inf in the running sums: no warning
+    # while pushing (the values are refused, with the reason, in values())
+    import warnings
+
+    acc = es.MetricsAccumulator(1, 2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        acc.push(np.array([[1e200], [1.0], [1.0]]))
+    with pytest.raises(DataFileError, match="not finite"):
+        acc.values(1.0)
 
 
 def test_a_window_of_one_sample_is_the_peak():
@@ -208,6 +233,45 @@ def test_exposure_stream_labels_and_a_window_of_two_seconds(fas7):
     np.testing.assert_allclose(day.a8_ms2, day.rms_ms2, rtol=1e-15)
     np.testing.assert_allclose(day.vdv_exposure_ms175,
                                day.vdv_ms175 * (8 * 3600 / 5.0) ** 0.25, rtol=1e-12)  # fmt: skip
+
+
+def test_exposure_stream_defaults_and_result_fields(fas7):
+    # defaults: Wk, tau = 1 s, oversample 4, no source; the result says what it is
+    rec = synthetic_plate_record(duration_s=4.0, seed=6)
+    a, fs = rec.acceleration_ms2, rec.fs_hz
+    got = es.exposure_stream(fas7, [a[:999], a[999:]], fs)
+    ref = exposure(fas7, rec, method="filter", weighting="Wk", tau_s=1.0)
+    for k in ("rms_ms2", "mtvv_ms2", "vdv_ms175", "crest_factor"):
+        np.testing.assert_allclose(getattr(got, k), getattr(ref, k), rtol=1e-10, err_msg=k)
+    assert (got.weighting, got.method, got.record_source) == ("Wk", "filter", "")
+    assert got.locations == ("plate", *fas7.output_names) == ref.locations
+    assert got.model_name == fas7.name and got.duration_s == pytest.approx(a.size / fs)
+    assert got.exposure_duration_h is None and got.a8_ms2 is None
+    assert got.vdv_exposure_ms175 is None
+    # half an hour and two hours a day: A(8) = a_w sqrt(T / 8 h)
+    for h in (0.5, 2.0):
+        day = es.exposure_stream(fas7, [a], fs, duration_h=h)
+        assert day.exposure_duration_h == h
+        np.testing.assert_allclose(day.a8_ms2, day.rms_ms2 * np.sqrt(h / 8), rtol=1e-14)
+    # oversample 1 reaches the model: the a_w of foot_acceleration_stream's own outputs
+    y = np.concatenate(list(es.foot_acceleration_stream(fas7, [a], fs, oversample=1)))
+    one = es.exposure_stream(fas7, [a], fs, weighting="none", oversample=1)
+    np.testing.assert_allclose(one.rms_ms2, np.sqrt(np.mean(y**2, axis=0)), rtol=1e-12)
+
+
+def test_a_window_of_one_sample_at_1_hz(fas7):
+    # fs = 1 Hz and tau = 1 s: a window of one sample is allowed (MTVV = peak), unweighted
+    a = np.sin(np.arange(40) * 0.7)
+    got = es.exposure_stream(fas7, [a], 1.0, weighting="none")
+    np.testing.assert_allclose(got.mtvv_ms2, got.crest_factor * got.rms_ms2, rtol=1e-12)
+
+
+def test_the_tolerance_check_runs_for_a_weighting(fas7):
+    # 500 Hz misses ISO 8041-1's tolerances for Wk: refused before any work, unweighted is not
+    a = np.ones(2000)
+    with pytest.raises(BiodynError, match="ISO 8041-1 instrument"):
+        es.exposure_stream(fas7, [a], 500.0)
+    es.exposure_stream(fas7, [a], 500.0, weighting="none")
 
 
 def test_vdv_draws_refusals(fas7):
