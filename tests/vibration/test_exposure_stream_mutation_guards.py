@@ -124,8 +124,13 @@ def test_non_finite_metrics_name_the_peak():
     acc.push(np.array([[1e200], [1.0]]))
     with pytest.raises(DataFileError, match=r"\(rms_ms2, mtvv_ms2, vdv_ms175\) are not finite"):
         acc.values(1.0)
-    with pytest.raises(DataFileError, match="reaches 1e\\+200 m/s\\^2 weighted"):
+    with pytest.raises(DataFileError) as e:
         acc.values(1.0)
+    assert str(e.value) == (
+        "the exposure values (rms_ms2, mtvv_ms2, vdv_ms175) are not finite: the record reaches "
+        "1e+200 m/s^2 weighted, beyond what double precision can square; check the unit of the "
+        "acceleration (m/s^2) and the channel"
+    )
 
 
 # ---------------------------------------------------------------- the recurrence
@@ -178,7 +183,7 @@ def test_foot_acceleration_stream_refuses_bad_input(fas7):
     for bad in (0, 2.0, -1, "4"):
         with pytest.raises(BiodynError, match="oversample must be a positive integer"):
             list(es.foot_acceleration_stream(fas7, [np.ones(10)], 1000.0, oversample=bad))
-    with pytest.raises(DataFileError, match="NaN or infinite"):
+    with pytest.raises(DataFileError, match=r"^the acceleration contains NaN or infinite values$"):
         list(es.foot_acceleration_stream(fas7, [np.ones(10), [1.0, np.inf]], 1000.0))
     assert list(es.foot_acceleration_stream(fas7, [], 1000.0)) == []  # nothing in, nothing out
     # one location: the plate and that location
@@ -319,3 +324,25 @@ def test_vdv_draws_unweighted_is_the_fourth_power_sum(fas7, monkeypatch, numba):
     want = (np.sum(y[:, 1:] ** 4, axis=0) / fs) ** 0.25
     got = es.vdv_draws(fas7, [a[:7], a[7:]], fs, np.array([p, p]), weighting="none")
     np.testing.assert_allclose(got, [want, want], rtol=1e-10)
+
+
+def test_a_window_of_two_samples_across_a_boundary():
+    acc = es.MetricsAccumulator(1, 2)
+    acc.push(np.array([[0.0], [1.0]]))
+    acc.push(np.array([[1.0], [0.0]]))
+    assert acc.values(1.0)["mtvv_ms2"][0] == 1.0
+
+
+@pytest.mark.parametrize("up", [1, 2, 3])
+def test_the_plate_column_is_the_record_and_no_chunk_is_empty(fas7, up):
+    # the plate column is the record itself at any oversampling; a column-shaped chunk is read
+    # as its samples; the stream yields no empty chunk while the filter's delay fills
+    rec = synthetic_plate_record(duration_s=2.0, seed=4)
+    a = rec.acceleration_ms2
+    parts = [a[:1], a[1:3].reshape(-1, 1), a[3:]]
+    out = list(es.foot_acceleration_stream(fas7, parts, rec.fs_hz, oversample=up))
+    assert all(c.shape[0] > 0 for c in out)
+    y = np.concatenate(out)
+    np.testing.assert_array_equal(y[:, 0], a)
+    flat = np.concatenate(list(es.foot_acceleration_stream(fas7, [a], rec.fs_hz, oversample=up)))
+    np.testing.assert_allclose(y, flat, rtol=0, atol=1e-12 * np.abs(flat).max())
