@@ -346,3 +346,39 @@ def test_the_plate_column_is_the_record_and_no_chunk_is_empty(fas7, up):
     np.testing.assert_array_equal(y[:, 0], a)
     flat = np.concatenate(list(es.foot_acceleration_stream(fas7, [a], rec.fs_hz, oversample=up)))
     np.testing.assert_allclose(y, flat, rtol=0, atol=1e-12 * np.abs(flat).max())
+
+
+def test_every_iso_8041_weighting_is_checked(monkeypatch):
+    # the nine weightings of ISO 8041-1 Table 4 are graded (a stand-in grader that fails them
+    # all); any other name (none, a custom weighting) is not
+    seen = []
+
+    def failing(name, fs):
+        seen.append(name)
+        return {"passes": False, "reason": f"{name} misses"}
+
+    monkeypatch.setattr(es, "check_tolerances", failing)
+    monkeypatch.setattr(es, "digital_filter", lambda name, fs: None)
+    nine = ("Wb", "Wc", "Wd", "We", "Wf", "Wh", "Wj", "Wk", "Wm")
+    for name in nine:
+        with pytest.raises(BiodynError, match=f"^{name} misses; the causal filter"):
+            es.require_tolerances(name, 1000.0)
+    assert tuple(seen) == nine
+    es.require_tolerances("Wx", 1000.0)
+    assert tuple(seen) == nine
+
+
+def test_vdv_draws_options(fas7):
+    # oversample 1, "Unweighted" in any case and fs = 1 Hz are accepted, as by exposure_stream
+    rec = synthetic_plate_record(duration_s=2.0, seed=8)
+    a, fs = rec.acceleration_ms2, rec.fs_hz
+    p = fas7._as_params(None)
+    got = es.vdv_draws(fas7, [a], fs, [p], weighting="Unweighted", oversample=1)
+    ref = es.exposure_stream(fas7, [a], fs, p, weighting="none", oversample=1)
+    np.testing.assert_allclose(got[0], ref.vdv_ms175[1:], rtol=1e-10)
+    slow = np.sin(np.arange(30) * 0.4)
+    got1 = es.vdv_draws(fas7, [slow], 1.0, [p], weighting="none")
+    ref1 = es.exposure_stream(fas7, [slow], 1.0, p, weighting="none")
+    np.testing.assert_allclose(got1[0], ref1.vdv_ms175[1:], rtol=1e-10)
+    with pytest.raises(BiodynError, match="sample rate must be a positive number; got inf"):
+        es.vdv_draws(fas7, [a], np.inf, [p])
