@@ -190,3 +190,34 @@ def test_draws_from_a_fit_in_the_report(tmp_path):
                              duration_h=8.0, fit=tmp_path / "fit.json")  # fmt: skip
     for r in rows:
         assert float(r[3]) == pytest.approx(u["locations"][r[2]]["a8_ms2"]["median"], rel=REL)
+
+
+def test_findings_say_whether_the_layer_raises_or_lowers_a_w(page):
+    """The findings' summary is counted from the library's factors (with over without, above 1:
+    raised), not from the page's rounded cells."""
+    _, text, record = page
+    lib = _library(record)
+    bare, on = lib["no layer"][2], lib["layer"][2]
+    tf = np.asarray(on.rms_ms2[1:]) / np.asarray(bare.rms_ms2[1:])
+    up = int(np.sum(tf > 1.0))
+    if up == tf.size:
+        want = "the layer raises a_w at every location for beta"
+    elif up == 0:
+        want = "the layer lowers a_w at every location for beta"
+    else:
+        want = f"the layer raises a_w at {up} of {tf.size} locations for beta"
+    assert f"<li>{want}</li>" in text
+
+
+@pytest.mark.parametrize(
+    ("tf", "want"),
+    [
+        ([1.03, 1.06, 1.01], "raises a_w at every location"),
+        ([0.5, 0.9, 0.99], "lowers a_w at every location"),
+        ([0.5, 1.2, 1.0], "raises a_w at 1 of 3 locations"),  # 1.0 exactly: not raised
+    ],
+)
+def test_direction_of_the_layer_counts_factors_above_one(tf, want):
+    from biodyn.report_exposure import _direction
+
+    assert _direction("alpha", tf) == f"the layer {want} for alpha"

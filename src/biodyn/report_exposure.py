@@ -165,6 +165,17 @@ def _uncertainty(
     ]
 
 
+def _direction(name: str, tf: Sequence[float]) -> str:
+    """Whether the layer raises or lowers a_w, said over all foot locations (a factor above 1
+    raises it: a mat can amplify near its own resonance)."""
+    up = sum(t > 1.0 for t in tf)
+    if up == len(tf):
+        return f"the layer raises a_w at every location for {name}"
+    if up == 0:
+        return f"the layer lowers a_w at every location for {name}"
+    return f"the layer raises a_w at {up} of {len(tf)} locations for {name}"
+
+
 def _transmission(
     weighting: str, record: Any, results: Sequence[tuple[str, str, Any, Any, Any]]
 ) -> list[str]:
@@ -182,6 +193,7 @@ def _transmission(
         tf = [r[4] for r in rows if r[0] == name]
         locs = [r[1] for r in rows if r[0] == name]
         lo, hi = min(range(len(tf)), key=tf.__getitem__), max(range(len(tf)), key=tf.__getitem__)
+        findings.append(_direction(name, tf))
         findings.append(
             f"for {name} the layer passes {tf[lo]:.3g} of the {weighting}-weighted a_w at the "
             f"{locs[lo]} (least) and {tf[hi]:.3g} at the {locs[hi]} (most)"
