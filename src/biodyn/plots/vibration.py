@@ -248,10 +248,11 @@ def plot_power_stacked(power: Any, *, ax: Any = None, small_percent: float = 5.0
     if ax is None:
         if small.any():
             fig, (top, bottom) = plt.subplots(
-                2, 1, figsize=(7, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 2]}
-            )
+                2, 1, figsize=(8, 5.6), sharex=True, gridspec_kw={"height_ratios": [3, 2]},
+                layout="constrained",
+            )  # fmt: skip
         else:
-            fig, top = plt.subplots(figsize=(7, 4))
+            fig, top = plt.subplots(figsize=(8, 4), layout="constrained")
             bottom = None
     elif isinstance(ax, list | tuple | np.ndarray):
         top, bottom = np.ravel(ax)[:2]
@@ -264,7 +265,8 @@ def plot_power_stacked(power: Any, *, ax: Any = None, small_percent: float = 5.0
     top.set_ylabel("share of absorbed power (%)")
     title = f"{power.model_name} {power.label}".strip() or "model"
     top.set_title(f"{title}: power absorbed per element (stacked shares)", fontsize=9)
-    top.legend(fontsize=7, ncol=4, loc="upper right")
+    # beside the panel: stacked areas fill 0-100 %, so a legend inside would cover them
+    top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
     if bottom is not None and small.any():
         # the small elements stacked again, smallest (band average) at the bottom, on a
         # logarithmic axis: each band then spans a visible ratio even where it is 0.01 %
@@ -285,12 +287,10 @@ def plot_power_stacked(power: Any, *, ax: Any = None, small_percent: float = 5.0
             f"{title}: the elements under {small_percent:g} % of the band, stacked on a log axis",
             fontsize=8,
         )
-        bottom.legend(fontsize=7, ncol=4, loc="upper right")
+        bottom.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1))
         bottom.set_xlabel("frequency (Hz)")
     else:
         top.set_xlabel("frequency (Hz)")
-    if ax is None:
-        fig.tight_layout()
     return fig
 
 
