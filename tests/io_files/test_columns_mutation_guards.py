@@ -350,3 +350,55 @@ def test_opensim_vertical_names():
 def test_opensim_vertical_prefers_the_plain_names():
     names = ["r_ground_force_vy", "ground_force_vy", "l_ground_force_vy", "1_ground_force_vy"]
     assert C.opensim_vertical(names) == ("ground_force_vy", "1_ground_force_vy")
+
+
+# -- edges found by the first mutation run -----------------------------------------------------------
+
+
+def test_uniform_at_exactly_the_tolerance():
+    # "anything beyond max(10^-d, rtol h) is uneven": an interval exactly at it is uniform
+    # (h = 1, rtol = 0.5, a printing too coarse to count: the tolerance is 0.5, exact in binary)
+    assert C.uniform_tolerance(1.0, 1.0, rtol=0.5) == 0.5
+    assert C.uneven_sampling(np.array([1.0, 1.5, 0.5]), 1.0, 1.0, rtol=0.5) is None
+    assert C.uneven_sampling(np.array([1.0, 1.5 + 2**-20]), 1.0, 1.0, rtol=0.5) is not None
+
+
+def test_opensim_tab_file_with_commas_in_its_cells_stays_tab_separated():
+    # docs/records.md: an OpenSim body is tab- or space-separated; a column whose cells hold
+    # commas (a decimal comma, a note) does not make it comma-separated
+    text = "grf.mot\nendheader\ntime\tfz\tnote\n0.0\t1.5\t1,5\n0.01\t2.5\t2,5\n"
+    tab = C.read_table(P, text)
+    assert tab.kind == "opensim" and tab.delimiter == "\t"
+    assert tab.names == ["time", "fz", "note"]
+    assert tab.rows == [(4, ["0.0", "1.5", "1,5"]), (5, ["0.01", "2.5", "2,5"])]
+    # the same with spaces: whitespace, never the comma
+    tab = C.read_table(P, text.replace("\t", "  "))
+    assert tab.kind == "opensim" and tab.delimiter is None
+    assert tab.rows == [(4, ["0.0", "1.5", "1,5"]), (5, ["0.01", "2.5", "2,5"])]
+    assert tab.names == ["time", "fz", "note"]
+
+
+def test_endheader_on_the_first_line():
+    tab = C.read_table(P, "endheader\ntime\tfz\n0\t1\n0.01\t2\n")
+    assert tab.kind == "opensim" and tab.names == ["time", "fz"]
+    assert tab.rows == [(3, ["0", "1"]), (4, ["0.01", "2"])]
+
+
+def test_half_numbers_make_a_data_row():
+    # a data row: at least two numbers, and numbers in at least half of its filled cells
+    rows = [
+        (1, ["a", "b", "c", "d", "e"]),
+        (2, ["1", "2", "a", "b", "c"]),
+        (3, ["1", "2", "a", "b"]),
+    ]
+    assert C._header(rows) == (["1", "2", "a", "b", "c"], [(3, ["1", "2", "a", "b"])])
+
+
+def test_names_row_shorter_than_the_data():
+    # a two-cell names row over three-column data (a trailing unnamed column) is the names
+    rows = [(1, ["t", "fz"]), (2, ["0", "1", "2"])]
+    assert C._header(rows) == (["t", "fz"], [(2, ["0", "1", "2"])])
+
+
+def test_a_name_that_starts_with_x_and_ends_in_digits():
+    assert C.column_index("X2", ["t", "X2"], "--force-column", P) == 1
