@@ -239,3 +239,31 @@ def test_stance_fraction_outside_walking_warned():
         P.check_fit(np.array([0.99]), np.array(s), "", "strict", notes)
     P.check_fit(np.array([0.99]), [0.62], "", "warn", notes)
     assert notes == []
+
+
+# -- edges found by the first mutation run -----------------------------------------------------------
+
+
+def test_a_shear_with_an_impact_spike_is_still_refused():
+    # the 99th percentile, not the peak: one spike of 1000 N does not hide the swing of a
+    # shear whose excursions are -40 and +100 N
+    # (201 values: the 1st percentile is the 3rd sorted value, the 99th the 199th)
+    f = np.r_[np.full(3, -40.0), np.zeros(195), np.full(2, 100.0), 1000.0]
+    assert tuple(np.percentile(f, [1, 99])) == pytest.approx((-40.0, 100.0), abs=1e-9)
+    with pytest.raises(DataFileError, match="swings both ways"):
+        P.check_signal(f, "", "force", "strict", [])
+
+
+def test_a_small_signal_that_swings_both_ways_is_refused():
+    # the rule is a ratio: a 0.5 N shear (a record in kN read as N) swings both ways too
+    with pytest.raises(DataFileError, match=r"swings both ways \(-0 to 0 N"):
+        P.check_signal(_two_level(-0.4, 0.5), "", "force", "strict", [])
+
+
+def test_exactly_five_percent_is_no_disagreement():
+    # "more than 5 %": 84 kg against 80 kg is 5 % exactly (4 / 80, the double nearest 0.05)
+    assert (84.0 - 80.0) / 80.0 == P.MASS_TOLERANCE
+    notes: list[str] = []
+    P.mass_agreement(80.0, 84.0, None, notes)
+    P.mass_agreement(84.0, None, 80.0, notes)
+    assert notes == []
