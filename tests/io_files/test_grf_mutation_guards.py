@@ -604,3 +604,128 @@ def test_two_plate_trial_needs_three_heel_strikes():
         with pytest.raises(DataFileError) as exc:
             G.two_plate_trial(rec, h, o, k)
         assert str(exc.value) == f"stance {k} needs two complete stances and a third heel strike"
+
+
+# -- edges found by the first mutation run -----------------------------------------------------------
+
+
+def test_a_given_delimiter_is_used(tmp_path):
+    # a tab-separated file whose third column holds commas: detection would take the comma
+    # (it is on every data line), the given tab reads it right
+    text = "t\tfz\tnote\n" + "".join(
+        f"{a:.3f}\t{b:.1f}\ta,b\n" for a, b in zip(T10, F10, strict=True)
+    )
+    p = _write(tmp_path, text, "tab.txt")
+    with pytest.raises(DataFileError):
+        read_grf(p)
+    rec = read_grf(p, delimiter="\t")
+    np.testing.assert_allclose(rec.force, F10)
+
+
+def test_header_false_message_shows_four_names(tmp_path):
+    p = _write(tmp_path, "a,b,c,d,e\n0,1,2,3,4\n0.01,1,2,3,4\n")
+    with pytest.raises(DataFileError) as exc:
+        read_grf(p, header=False)
+    assert str(exc.value) == (
+        f"{p}: header=False but the first row is not numbers: ['a', 'b', 'c', 'd']"
+    )
+
+
+@pytest.mark.parametrize("label", ["time_column", "force_column", "left_force_column"])
+def test_unknown_column_names_are_named_with_their_option(tmp_path, label):
+    p = _write(tmp_path, _csv(T10, F10, "time,fz\n"))
+    with pytest.raises(DataFileError) as exc:
+        read_grf(p, **{label: "nope"})
+    assert str(exc.value) == f"{p}: no column named 'nope' ({label}); the file's columns: time, fz"
+    q = _write(tmp_path, _csv(T10, F10, ""), "bare.csv")
+    with pytest.raises(DataFileError) as exc:
+        read_grf(q, **{label: "fz"})
+    assert str(exc.value) == (
+        f"{q}: {label} 'fz' is a name but the file has no header row of names; give the "
+        "column's number (counted from 1)"
+    )
+
+
+def test_non_number_beyond_the_named_columns(tmp_path):
+    # two names over three columns: the third column's cell is named by its number only
+    p = _write(tmp_path, "t,fz\n0.0,500,1\n0.01,510,x\n")
+    with pytest.raises(DataFileError) as exc:
+        read_grf(p, left_force_column=3)
+    assert str(exc.value) == f"{p}:3: left force cell 'x' (column 3) is not a number"
+
+
+def test_worst_interval_judged_against_the_mean_step(tmp_path):
+    # 100 Hz with one interval short by 5 ms (ending on line 13) and one long by 4.9 ms (line 33): the
+    # short one departs most from the mean step (about 10 ms); against a step shrunk by
+    # 2/(n-1) it would be the long one
+    dt = np.full(39, 0.01)
+    dt[10] = 0.005
+    dt[30] = 0.0149
+    t = np.r_[0.0, np.cumsum(dt)]
+    p = _write(tmp_path, _csv(t, np.full(40, 500.0), fmt="{:.4f},{:.1f}\n"))
+    with pytest.raises(DataFileError) as exc:
+        read_grf(p)
+    assert str(exc.value).startswith(f"{p}:13: samples are not uniformly spaced")
+    assert "the worst interval is 0.005 s, from 0.1 to 0.105 s" in str(exc.value)
+
+
+def test_milliseconds_guess_stops_at_ten_hertz_in_ms(tmp_path):
+    # steps of 100.05 s: 0.009995 Hz, and 9.995 Hz in ms: below 10 Hz even in ms, so not the
+    # milliseconds guess
+    p = _write(tmp_path, _csv(np.arange(10) * 100.05, F10, fmt="{:.2f},{:.1f}\n"))
+    with pytest.raises(DataFileError, match=r"0\.009995 Hz, outside .* in the wrong unit"):
+        read_grf(p)
+
+
+def test_nearly_constant_force_is_constant():
+    # a 700 N column with a wiggle of 1e-7 N (rounding of a constant): within 1e-9 of its
+    # size, so constant
+    f = np.full(20, 700.0)
+    f[4] += 1e-7
+    with pytest.raises(DataFileError, match=r"the force is constant \(700 N\)"):
+        G.check_force_signal(_rec(f))
+
+
+def test_mostly_negative_by_the_first_and_ninety_ninth_percentiles():
+    # an inverted plate with one positive spike (an artefact): the 99th percentile, not the
+    # peak, is its positive excursion (201 values: the 99th percentile is the 199th sorted)
+    f = np.r_[np.full(150, -700.0), np.zeros(50), 900.0]
+    assert np.percentile(f, 99) == 0.0
+    with pytest.raises(DataFileError, match="mostly negative"):
+        G.check_force_signal(_rec(f))
+    # two deep values among 101 make the 1st percentile (the 2nd sorted value), not the 2nd
+    g = np.r_[np.full(2, -250.0), np.zeros(97), np.full(2, 100.0)]
+    with pytest.raises(DataFileError, match="mostly negative"):
+        G.check_force_signal(_rec(g), unit="kN")
+
+
+def test_mostly_negative_in_small_units():
+    # a kN record, inverted: -1.5 against +0.5 is mostly negative whatever the unit
+    f = np.r_[np.full(60, -1.5), np.zeros(20), np.full(21, 0.5)]
+    with pytest.raises(DataFileError, match=r"mostly negative \(down to -1\.5 kN\)"):
+        G.check_force_signal(_rec(f), unit="kN")
+
+
+def test_two_plate_trial_of_a_1_2_s_stride_with_a_long_pad():
+    # contacts [0.2, 0.9] + 1.2 k s (stance 0.7 s, swing 0.5 s), 1 kHz; force = 100 + time
+    t = np.round(np.arange(0, 6.0, 0.001), 9)
+    inside = ((t - 0.2) % 1.2) <= 0.7 + 1e-9
+    f = np.where(inside & (t >= 0.2), 100.0 + t, 0.0)
+    rec = GroundForceRecord(t, f, "tm.csv")
+    hs = 0.2 + 1.2 * np.arange(4)
+    to = hs + 0.7
+    out = G.two_plate_trial(rec, hs, to, 1, pad_s=0.45)
+    # half a stride is 0.6 s: stance 2 (heel strike 2.6 s) moves back by 2.6 - 2.0 = 0.6 s
+    shift = 0.6
+    assert out.t[0] == pytest.approx(hs[1] - 0.45, abs=1e-9)
+    assert out.t[-1] == pytest.approx(to[2] - shift + 0.45, abs=1e-3)
+    ts = out.t + shift
+    # the left plate reads stance 2 only: zero from half way to stance 3 (3.55 s) on, although
+    # the pad reaches into stance 3's time
+    assert ts[-1] > 0.5 * (to[2] + hs[3]) + 0.1
+    expected = np.where((ts >= 0.5 * (to[1] + hs[2])) & (ts < 0.5 * (to[2] + hs[3])),
+                        np.interp(ts, t, f), 0.0)  # fmt: skip
+    np.testing.assert_allclose(out.force_left, expected, atol=1e-9)
+    assert np.all(out.force_left[ts >= 0.5 * (to[2] + hs[3])] == 0.0)
+    # the default pad is 0.2 s
+    assert G.two_plate_trial(rec, hs, to, 1).t[0] == pytest.approx(hs[1] - 0.2, abs=1e-9)
