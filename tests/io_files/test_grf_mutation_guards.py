@@ -712,17 +712,18 @@ def test_two_plate_trial_of_a_1_2_s_stride_with_a_long_pad():
     inside = ((t - 0.2) % 1.2) <= 0.7 + 1e-9
     f = np.where(inside & (t >= 0.2), 100.0 + t, 0.0)
     rec = GroundForceRecord(t, f, "tm.csv")
-    hs = 0.2 + 1.2 * np.arange(4)
+    hs = 0.2 + 1.2 * np.arange(5)
     to = hs + 0.7
-    out = G.two_plate_trial(rec, hs, to, 1, pad_s=0.45)
+    out = G.two_plate_trial(rec, hs, to, 1, pad_s=0.7)
     # half a stride is 0.6 s: stance 2 (heel strike 2.6 s) moves back by 2.6 - 2.0 = 0.6 s
     shift = 0.6
-    assert out.t[0] == pytest.approx(hs[1] - 0.45, abs=1e-9)
-    assert out.t[-1] == pytest.approx(to[2] - shift + 0.45, abs=1e-3)
+    assert out.t[0] == pytest.approx(hs[1] - 0.7, abs=1e-9)
+    assert out.t[-1] == pytest.approx(to[2] - shift + 0.7, abs=1e-3)
     ts = out.t + shift
     # the left plate reads stance 2 only: zero from half way to stance 3 (3.55 s) on, although
-    # the pad reaches into stance 3's time
-    assert ts[-1] > 0.5 * (to[2] + hs[3]) + 0.1
+    # the pad (longer than the 0.5 s swing) reaches into stance 3, which starts at 3.8 s
+    assert ts[-1] > hs[3] + 0.1
+    assert np.interp(ts[-1], t, f) > 100.0
     expected = np.where((ts >= 0.5 * (to[1] + hs[2])) & (ts < 0.5 * (to[2] + hs[3])),
                         np.interp(ts, t, f), 0.0)  # fmt: skip
     np.testing.assert_allclose(out.force_left, expected, atol=1e-9)
