@@ -177,7 +177,7 @@ def test_left_foot_first_is_swapped_with_its_events():
 
 def test_lead_foot_ties_and_failures():
     # both feet land at the same instant: the right stays T1
-    rec = _rec(right=RIGHT, left=RIGHT, peak_left=700.0)
+    rec = _rec(right=RIGHT, left=RIGHT)
     out, lead = R.lead_foot(rec, HOW)
     assert out is rec and lead == "right"
     # one foot only
@@ -337,3 +337,69 @@ def test_window_and_max_strides():
         "window [1.4, 2] s holds no whole stride; need at least one (the record spans 0 to "
         "3.999 s, strides of about 1.10 s)"
     )
+
+
+# -- edges found by the first mutation run -----------------------------------------------------------
+
+
+def test_events_use_the_given_threshold():
+    # 100 N: the rise crosses it 100/800 of the ramp after the contact starts
+    ev = R.events(T, _force(RIGHT), 100.0, "")
+    np.testing.assert_allclose(ev.heel_strikes, [on_at(a, 100.0) for a, _ in RIGHT], atol=1e-9)
+    assert ev.threshold_n == 100.0
+
+
+def test_one_strike_and_one_off_from_the_file():
+    fe = {"right_strike": np.array([0.198]), "right_off": np.array([0.903])}
+    ev = R.events(T, _force(RIGHT), HOW, "")
+    out, n = R.file_events(ev, _rec(file_events=fe), "right", HOW)
+    assert n == 2 and out.heel_strikes[0] == 0.198 and out.toe_offs[0] == 0.903
+
+
+def test_a_bare_threshold_means_threshold_events():
+    # record_strides(record, 50.0, ...): one threshold, the file's events not used
+    rs = R.record_strides(_rec(file_events=_file_events()), 50.0, None, None, "events")
+    assert rs.event_source == "threshold"
+    np.testing.assert_allclose(rs.events.heel_strikes, [on_at(a) for a, _ in RIGHT], atol=1e-9)
+
+
+def test_file_events_of_either_foot_count():
+    # one right event: "file", whatever the left foot has
+    one_right = {"right_strike": np.array([0.198])}
+    assert (
+        R.record_strides(_rec(file_events=one_right), HOW, None, None, "events").event_source
+        == "file"
+    )
+    # one right and one left event: two instants from the file
+    both = {"right_strike": np.array([0.198]), "left_strike": np.array([0.748])}
+    how = replace(HOW, source="file")
+    rs = R.record_strides(_rec(file_events=both), how, None, None, "events")
+    assert rs.event_source == "file"
+    assert rs.events.heel_strikes[0] == 0.198 and rs.left_events.heel_strikes[0] == 0.748
+
+
+def test_detection_errors_name_the_record_and_the_foot():
+    with pytest.raises(DataFileError) as exc:
+        R.record_strides(replace(_rec(), force=np.zeros_like(T)), HOW, None, None, "events")
+    assert str(exc.value).startswith(
+        "trial.c3d: found 0 heel strike(s) (force rising through 50 N)"
+    )
+    with pytest.raises(DataFileError) as exc:
+        R.record_strides(replace(_rec(), force_left=np.zeros_like(T)), HOW, None, None, "events")
+    assert str(exc.value).startswith("trial.c3d: left foot: found 0 heel strike(s)")
+    rec = replace(_rec(), force_left=np.zeros_like(T))
+    with pytest.raises(DataFileError, match=r"^trial\.c3d: right foot: found 0"):
+        R.record_strides(rec, HOW, None, None, "events", lead="left")
+
+
+def test_the_paper_schedule_reaches_the_samples():
+    rs = R.record_strides(_rec(), HOW, None, None, "paper")
+    assert rs.samples([0]).schedule_kind == "paper"
+    assert rs.samples([0], "phase").schedule_kind == "paper"
+
+
+def test_a_window_that_ends_on_a_strides_end_keeps_it():
+    rs = R.record_strides(_rec(), HOW, None, None, "events")
+    w = rs.windows[1]
+    inside = R.record_strides(_rec(), HOW, (w.start, w.start + w.period), None, "events")
+    assert [x.index for x in inside.selected] == [1]
