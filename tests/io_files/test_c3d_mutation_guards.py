@@ -725,3 +725,50 @@ def test_read_c3d_truncated_file(tmp_path):
         f"{cut}: the header announces 200 frames but the file holds {frames}: it is truncated "
         "(cut while copying or writing?); export it again"
     )
+
+
+# -- platforms to feet by the file's foot strikes ----------------------------------------------------
+
+
+def _feet_case():
+    t = np.arange(2000) / RATE
+    rows = np.zeros((6, t.size))
+    rows[0] = np.where(t >= 0.3, 50.0, 0.0) + np.where(t >= 0.4, 650.0, 0.0)  # onset 0.4 s
+    rows[1] = np.where((t >= 0.9) & (t < 1.5), 700.0, 0.0)  # onset 0.9 s
+    rows[2] = np.where(t >= 2.0, 99.0, 0.0) + np.where((t >= 1.2) & (t < 1.4), 99.0, 0.0)
+    rows[3] = np.where((t >= 2.5) & (t < 3.0), 100.0, 0.0)  # onset 2.5 s, peak 100 N exactly
+    rows[4] = np.where((t >= 3.5) & (t < 3.9), 700.0, 0.0)  # onset 3.5 s
+    rows[5] = np.where(t >= 1.0, np.nan, 700.0)  # refused by the force reader: skipped
+    plates = [
+        {"number": k + 1, "label": "", "type": 2, "channels": [k], "channel_labels": [f"Fz{k}"]}
+        for k in range(6)
+    ]
+    return t, rows, plates
+
+
+def test_platforms_assigned_by_the_nearest_foot_strike_within_0_1_s():
+    t, rows, plates = _feet_case()
+    c = _c({"FORCE_PLATFORM": {}}, analogs=rows[None], frames=0)
+    ev = {
+        "right_strike": np.array([0.45, 2.59]),  # 0.05 s after plate 1, 0.09 s after plate 4
+        "left_strike": np.array([0.99, 3.61]),  # 0.09 s after plate 2; 0.11 s after plate 5
+        "right_off": np.empty(0),
+        "left_off": np.empty(0),
+    }
+    # plate 1's 50 N step at 0.3 s is not yet loaded (more than 50 N): its onset is 0.4 s;
+    # plate 3 never reaches 100 N; plate 5's strike is too far; plate 6 has NaN
+    got = C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, None, ev)
+    assert got == ([1, 4], [2])
+    # no foot strike at all, or none of the right foot on a plate: cannot say
+    none = {k: np.empty(0) for k in ev}
+    assert C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, None, none) is None
+    left_only = dict(none, left_strike=np.array([0.99]))
+    assert C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, None, left_only) is None
+    # right strikes only: the left list is empty
+    right_only = dict(none, right_strike=np.array([0.45]))
+    assert C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, None, right_only) == ([1], [])
+    # the unit is applied before the loads are judged: plate 3's 99 read as kN is loaded
+    ev_kn = dict(none, right_strike=np.array([1.25]))
+    assert C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, None, ev_kn) is None
+    assert C._assign_by_events(P, c, plates, rows, t, ["kN"] * 6, None, ev_kn) == ([3], [])
+    assert C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, "kN", ev_kn) == ([3], [])
