@@ -772,3 +772,100 @@ def test_platforms_assigned_by_the_nearest_foot_strike_within_0_1_s():
     assert C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, None, ev_kn) is None
     assert C._assign_by_events(P, c, plates, rows, t, ["kN"] * 6, None, ev_kn) == ([3], [])
     assert C._assign_by_events(P, c, plates, rows, t, ["N"] * 6, "kN", ev_kn) == ([3], [])
+
+
+# -- read_c3d's choices on a file given as its parameter groups ----------------------------------------
+
+
+def _two_plates(monkeypatch, *, events=None, rate=RATE, mass=None, units=("N", "N"), nan=False):
+    t, rows, _ = _feet_case()
+    analogs = np.zeros((1, 12, t.size))
+    analogs[0, 2] = rows[0]
+    analogs[0, 8] = rows[1]
+    if nan:
+        analogs[0, 2, 5] = np.nan
+    g = _fp(used=2)
+    g["ANALOG"]["RATE"] = [rate]
+    g["ANALOG"]["UNITS"] = [units[0]] * 6 + [units[1]] * 6
+    if events is not None:
+        g["EVENT"] = events
+    if mass is not None:
+        g["SUBJECT"] = {"WEIGHT": [mass]}
+    c = _c(g, analogs=analogs, frames=0)
+    del c["header"]["analogs"]["first_frame"]
+    monkeypatch.setattr(C, "_open", lambda p: c)
+    monkeypatch.setattr(C, "_header_frames", lambda p: None)
+    return t, rows
+
+
+def test_read_c3d_assigns_the_plates_by_the_files_foot_strikes(monkeypatch):
+    ev = {"LABELS": ["Foot Strike", "Foot Strike"], "CONTEXTS": ["Left", "Right"],
+          "TIMES": [[0.0, 0.0], [0.45, 0.95]]}  # fmt: skip
+    t, rows = _two_plates(monkeypatch, events=ev, mass=73.0)
+    rec = C.read_c3d(P)
+    # plate 1 loads at 0.4 s (the left strike at 0.45 s), plate 2 at 0.9 s (the right one)
+    np.testing.assert_array_equal(rec.force, rows[1])
+    np.testing.assert_array_equal(rec.force_left, rows[0])
+    assert rec.conversions[0] == (
+        "platforms assigned to the feet from the file's foot-strike events: right 2, left 1 "
+        "(--plate and --left-plate choose them)"
+    )
+    # no file on disk for the centre of pressure: the events stand without a warning
+    assert rec.notes == ()
+    assert rec.subject_mass_kg == 73.0
+    np.testing.assert_array_equal(rec.file_events["right_strike"], [0.95])
+    # no first_frame in the header: time from 0
+    np.testing.assert_allclose(rec.t, t, atol=1e-12)
+    # the right strike only: the left foot has no plate
+    ev1 = {"LABELS": ["RHS"], "TIMES": [0.95]}
+    _two_plates(monkeypatch, events=ev1)
+    rec = C.read_c3d(P)
+    assert rec.force_left is None
+    assert rec.conversions[0].startswith(
+        "platforms assigned to the feet from the file's foot-strike events: right 2, left - "
+    )
+
+
+def test_read_c3d_without_events_or_names(monkeypatch):
+    # two loaded platforms, no events, no names, no centre of pressure to be had: platform 1
+    # as the right foot, with a warning that says why
+    _, rows = _two_plates(monkeypatch)
+    rec = C.read_c3d(P)
+    np.testing.assert_array_equal(rec.force, rows[0])
+    assert rec.force_left is None
+    assert len(rec.notes) == 1
+    assert rec.notes[0].startswith(
+        "2 platforms are loaded and none is named: platform 1 is read as the right foot ("
+    )
+    assert rec.notes[0].endswith("); name them with --plate and --left-plate")
+
+
+def test_read_c3d_choices_and_messages(monkeypatch):
+    _, rows = _two_plates(monkeypatch, rate=0.5)
+    rec = C.read_c3d(P, plate="2", left_plate="1")
+    assert rec.t[1] == 2.0  # any positive rate is a rate
+    np.testing.assert_array_equal(rec.force_left, rows[0])
+    # body weights: accepted, the values left for the caller
+    _two_plates(monkeypatch)
+    assert C.read_c3d(P, plate="1", unit="BW").force.max() == 700.0
+    with pytest.raises(DataFileError) as exc:
+        C.read_c3d(P, plate="1,2", left_plate="2,1")
+    assert str(exc.value) == (
+        "t.c3d: platform 1, 2 is named for both feet (--plate 1,2, --left-plate 2,1); a plate "
+        "measures one foot at a time: name different platforms"
+    )
+    for kw in ({"plate": "9"}, {"left_plate": "9"}):
+        with pytest.raises(DataFileError, match=r"^t\.c3d: no force platform 9; platforms"):
+            C.read_c3d(P, **kw)
+    # a channel marked V holding newtons: read, with the note kept on the record
+    _two_plates(monkeypatch, units=("V", "N"))
+    rec = C.read_c3d(P, plate="1")
+    assert rec.notes == (
+        "analog channel 'Fz1' is marked 'V' but reaches 700, beyond any analog input range "
+        "(+-10 V): read as calibrated newtons (declare the unit with --force-unit to silence "
+        "this)",
+    )
+    _two_plates(monkeypatch, nan=True)
+    with pytest.raises(DataFileError) as exc:
+        C.read_c3d(P, plate="1")
+    assert str(exc.value) == "t.c3d: the vertical force of platform 1 has NaN"
