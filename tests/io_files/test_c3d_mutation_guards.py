@@ -869,3 +869,17 @@ def test_read_c3d_choices_and_messages(monkeypatch):
     with pytest.raises(DataFileError) as exc:
         C.read_c3d(P, plate="1")
     assert str(exc.value) == "t.c3d: the vertical force of platform 1 has NaN"
+
+
+def test_edges_left_by_the_mutation_run():
+    # a vertical force on analog channel 1 (index 0) is inside the labels
+    g = {"ANALOG": {"LABELS": ["Fz", "a", "b"]},
+         "FORCE_PLATFORM": {"USED": [1], "CHANNEL": [[3], [2], [1]]}}  # fmt: skip
+    assert C._platforms(P, _c(g))[0][0]["channels"] == [0]
+    # a plate whose force cannot be read, before the plates that can: skipped, not the end
+    t, rows, plates = _feet_case()
+    order = [plates[5], *plates[:5]]
+    c = _c({"FORCE_PLATFORM": {}}, analogs=rows[None], frames=0)
+    ev = {"right_strike": np.array([0.45]), "left_strike": np.array([0.99]),
+          "right_off": np.empty(0), "left_off": np.empty(0)}  # fmt: skip
+    assert C._assign_by_events(P, c, order, rows, t, ["N"] * 6, None, ev) == ([1], [2])
