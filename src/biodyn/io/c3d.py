@@ -190,19 +190,34 @@ def _open(p: Path) -> Any:
         raise DataFileError(f"{p}: not a readable C3D file ({exc})") from None
 
 
+def _match(path: Path, plates: list[dict[str, Any]], key: str) -> int | None:
+    """The platform a name means: its number or label, else the label of one of its analog
+    channels, exactly, else ignoring case; a name two platforms answer to is refused."""
+    if not key:
+        return None
+    low = key.lower()
+    rules = (
+        lambda pl: key in (str(pl["number"]), pl["label"]),
+        lambda pl: key in pl["channel_labels"],
+        lambda pl: low in (lab.lower() for lab in pl["channel_labels"]),
+    )
+    for rule in rules:
+        hits = [pl["number"] for pl in plates if rule(pl)]
+        if len(hits) > 1:
+            raise DataFileError(
+                f"{path}: {key!r} names platforms {' and '.join(map(str, hits))}; "
+                "choose one by its number (--plate N)"
+            )
+        if hits:
+            return int(hits[0])
+    return None
+
+
 def _choose(path: Path, plates: list[dict[str, Any]], labels: list[str], name: str) -> list[int]:
     """Numbers (1-based) of the platforms named by ``name`` (``"4"``, ``"4,1"``, a label)."""
     out: list[int] = []
     for key in (k.strip() for k in str(name).split(",")):
-        found = None
-        for pl in plates:
-            if key and key in (str(pl["number"]), pl["label"]):
-                found = pl["number"]
-        if found is None:
-            low = key.lower()
-            for pl in plates:  # a platform by the label of its vertical analog channel
-                if low in (lab.lower() for lab in pl["channel_labels"]):
-                    found = pl["number"]
+        found = _match(path, plates, key)
         if found is None:
             avail = ", ".join(
                 f"{pl['number']} ({'+'.join(pl['channel_labels'])})"
