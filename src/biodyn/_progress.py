@@ -7,6 +7,11 @@ returns the iterable unchanged.
 ``with time_limit(seconds):`` sets a deadline (``--time-limit``) that the long loops check at
 their chunk or generation boundaries with :func:`check_time_limit`: past it, the run stops with a
 :class:`~biodyn.errors.ResourceError` before anything is written (no signals, no threads killed).
+
+A forked child process gets a lock of its own for tqdm (:func:`_fresh_tqdm_lock_after_fork`):
+tqdm's class-wide write lock is made once per process tree, so a child forked while the lock
+was held (tqdm's monitor thread takes it every 10 s; a sibling killed while writing a bar never
+gives its shared semaphore back) would otherwise wait for it for ever at its first bar.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import threading
 import time
 from collections.abc import Iterable, Iterator
 from contextvars import ContextVar
@@ -60,6 +66,25 @@ def check_time_limit(what: str, done: str) -> None:
 
 
 T = TypeVar("T")
+
+
+def _fresh_tqdm_lock_after_fork() -> None:
+    """In a forked child: give tqdm a new write lock and no monitor thread (see module docstring).
+
+    The inherited lock may be held for ever: by a thread of the parent (tqdm's monitor) that
+    does not exist in the child, or, for its ``multiprocessing`` semaphore, by a sibling process
+    that was killed while writing. Bars of sibling processes may then interleave on stderr;
+    they no longer block. Nothing is done if the parent never imported tqdm.
+    """
+    std = sys.modules.get("tqdm.std")
+    if std is None:
+        return
+    std.tqdm.set_lock(threading.RLock())
+    std.tqdm.monitor = None  # the monitor thread was not copied; a new bar starts one
+
+
+if hasattr(os, "register_at_fork"):  # POSIX
+    os.register_at_fork(after_in_child=_fresh_tqdm_lock_after_fork)
 
 
 def progress_enabled() -> bool:
