@@ -250,3 +250,33 @@ def test_several_sets_refuse_one_label_and_pass_every_option():
     assert type(v).__name__ == "MonteCarloResult"
     w = monte_carlo(m, np.stack([m.parameters("alpha")] * 2), n=2, seed=0, frequencies_hz=F20)
     assert type(w).__name__ == "MonteCarloSets" and len(w.set_names) == 2
+
+
+def test_checks_between_chunks_and_the_depth_of_the_thread_queue(monkeypatch):
+    """The time limit is checked after each chunk but the last, with what is done so far; the
+    in-process queue holds a task per thread and one waiting each (two per thread)."""
+    checks: list[tuple[str, str]] = []
+    monkeypatch.setattr(
+        mc_chunks, "check_time_limit", lambda what, done: checks.append((what, done))
+    )
+    depths: list[int] = []
+    real_map = mc_chunks.ordered_map
+
+    def omap(pool, fn, items, depth):
+        depths.append(depth)
+        return real_map(pool, fn, items, depth)
+
+    monkeypatch.setattr(mc_chunks, "ordered_map", omap)
+    monkeypatch.setattr(mc_chunks, "thread_count", lambda: 2)
+    r = monte_carlo(fas7(), "alpha", n=5, seed=0, frequencies_hz=F20, chunk_size=2)
+    assert checks == [
+        ("montecarlo", "2 of 5 draws done; nothing written"),
+        ("montecarlo", "4 of 5 draws done; nothing written"),
+    ]
+    assert depths == [4]
+    # kept responses: the envelope arrays are the kept ones, apparent mass included
+    k = monte_carlo(fas7(), "alpha", n=5, seed=0, frequencies_hz=F20, chunk_size=2,
+                    keep_responses=True)  # fmt: skip
+    np.testing.assert_array_equal(k.sample_apparent_mass, k.apparent_mass)
+    assert k.apparent_mass.shape == (5, r.frequency_hz.size)
+    np.testing.assert_array_equal(k.sample_transmissibility[:5], k.transmissibility)
