@@ -357,7 +357,8 @@ def test_a_feature_without_variance_and_bad_features():
 )
 def test_analyze_samples_refuses_with_its_message(kw, msg):
     with pytest.raises(BiodynError) as e:
-        analyze_samples(kw.pop("method"), FS, ["y"], linear, COEF, **kw)
+        rest = {k: v for k, v in kw.items() if k != "method"}
+        analyze_samples(kw["method"], FS, ["y"], linear, COEF, **rest)
     assert str(e.value) == msg
 
 
