@@ -41,7 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from biodyn._validation import api_checks
 from biodyn.errors import BiodynError, DataFileError
-from biodyn.io.columns import UNIFORM_RTOL, is_number, uneven_sampling
+from biodyn.io.columns import UNIFORM_RTOL, is_number, uneven_sampling, worst_interval
 from biodyn.io.columns import printed_decimals as _decimals
 
 __all__ = [
@@ -330,7 +330,14 @@ class AccelerationReader:
         self._t_last = float(t[-1])
         why = uneven_sampling(dt, self._h, 10.0 ** (-self._decimals), UNIFORM_RTOL)
         if why is not None:
-            raise DataFileError(f"{self.path}: {why}; resample the record to a constant rate first")
+            i = worst_interval(dt, self._h)
+            j = i + (0 if prev_t is not None else 1)  # the row that ends the worst interval
+            t_a = prev_t if (prev_t is not None and i == 0) else float(t[j - 1])
+            raise DataFileError(
+                f"{self.path}, line {self._linenos[j]}: {why}: the worst interval is "
+                f"{dt[i]:.6g} s, from {t_a:.9g} to {t[j]:.9g} s; resample the record to a "
+                "constant rate first"
+            )
 
     def chunks(self) -> Iterator[FloatArray]:
         """Chunks of shape ``(m, len(columns))`` (accelerations only), in order, each checked."""
