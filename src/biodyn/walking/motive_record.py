@@ -529,7 +529,8 @@ def analyze_record(
     if auto:
         n_harmonics, h_choice = choose_harmonics(rec.t, rec.f, wins)
     ks = np.array([w.index for w in wins], dtype=np.intp)
-    implied = windows_body_mass(rec.t, rec.f, wins, rec.fl)
+    feet = (lead, "right" if lead == "left" else "left")  # T1's foot, then T2's
+    implied = windows_body_mass(rec.t, rec.f, wins, rec.fl, notes=notes, feet=feet)
     check_implied_mass(implied, src, mode, notes)
     mass_agreement(implied, body_mass, getattr(record, "subject_mass_kg", None), notes)
     model_mass = float(mdl.static_mass(params))  # masses may be parameters of the vector

@@ -296,12 +296,22 @@ def _loaded_at(t: NDArray[np.float64], f: NDArray[np.float64], t0: float) -> boo
     return bool(sel.any() and float(np.max(f[sel])) > 50.0)
 
 
+#: Largest relative difference of the two contacts' vertical impulses of a one-step window
+#: read as gait. Measured on the public trials of docs/records.md: 0-5 % over whole strides,
+#: 2-21 % over one step with both feet on their plates by the heel and toe markers (21 %:
+#: ``PlugInC3D.c3d``), 40 % with a heel 190 mm off its plate (``PiG_Motion-FlatFoot-Hole.c3d``).
+#: Beyond it a foot is taken to be partly off its plate (a heel or toe on the floor).
+STEP_IMPULSE_MISMATCH = 0.3
+
+
 def windows_body_mass(
     t: NDArray[np.float64],
     force: NDArray[np.float64],
     windows: Sequence[StrideWindow],
     left_force: NDArray[np.float64] | None = None,
     g: float = STANDARD_GRAVITY,
+    notes: list[str] | None = None,
+    feet: tuple[str, str] = ("right", "left"),
 ) -> float:
     """Body mass implied by the strides: mean total vertical ground force over them / g.
 
@@ -311,6 +321,12 @@ def windows_body_mass(
     the strides weighted by their length; when the left contact is cut by the end of the record
     and the left foot is measured through the stride (loaded just after the right heel strike),
     both feet over the same stride.
+
+    A one-step window (``kind == "step"``: one contact of each foot, each on its own plate)
+    whose two contacts' impulses differ by more than :data:`STEP_IMPULSE_MISMATCH` has a foot
+    partly off its plate: a plate can miss part of a foot's load but never add to it, so the
+    larger contact stands for both feet, and a warning saying so is appended to ``notes``
+    (``feet`` names the feet of ``force`` and ``left_force`` in it).
     """
     tot, span = 0.0, 0.0
     for w in windows:
@@ -328,12 +344,43 @@ def windows_body_mass(
             both = right + _mean_between(t, left_force, w.start, w.start + w.period)
         elif left_force is not None and w.left_strike is not None:
             l0 = w.start + w.left_strike
-            both = right + _mean_between(t, left_force, l0, l0 + w.period)
+            left = _mean_between(t, left_force, l0, l0 + w.period)
+            both = right + left
+            if w.kind == "step" and w.left_stance is not None:
+                both = _step_pair(right, left, w, g, notes, feet)
         else:
             both = 2.0 * right
         tot += both * w.period
         span += w.period
     return float(tot / span / g)
+
+
+def _step_pair(
+    right: float,
+    left: float,
+    w: StrideWindow,
+    g: float,
+    notes: list[str] | None,
+    feet: tuple[str, str],
+) -> float:
+    """Mean total force of a one-step window from its two contacts' mean forces."""
+    small, large = sorted((right, left))
+    if not large > 0 or small >= (1.0 - STEP_IMPULSE_MISMATCH) * large:
+        return right + left
+    low = feet[0] if right < left else feet[1]
+    high = feet[1] if right < left else feet[0]
+    if notes is not None:
+        notes.append(
+            f"one step (one contact of each foot): the {low} foot's contact carries "
+            f"{100 * (1 - small / large):.0f} % less vertical impulse than the {high} foot's "
+            f"({small * w.period:.0f} against {large * w.period:.0f} N s), more than one step "
+            f"of gait shows ({100 * STEP_IMPULSE_MISMATCH:.0f} %): the {low} foot is likely partly "
+            f"off its plate (a heel or toe on the floor), so the implied mass is taken from the "
+            f"{high} foot's contact ({2 * large / g:.1f} kg; both contacts: "
+            f"{(small + large) / g:.1f} kg); one step also assumes equal steps: check the "
+            "plates, or give --body-mass"
+        )
+    return 2.0 * large
 
 
 def events_for(
