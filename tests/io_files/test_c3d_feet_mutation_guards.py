@@ -317,3 +317,85 @@ def test_ezc3d_failures_and_missing_corners_are_reasons_not_errors(monkeypatch):
     )
     bad = [c[:, :3] for c in corners]  # three corners a platform
     assert _assign(monkeypatch, forces, cops, bad) == "the platforms' corners are missing"
+
+
+def test_an_unloaded_platform_before_loaded_ones_is_skipped():
+    n = 1200
+    forces = [np.zeros(n), _pulse(n, 100, 500), _pulse(n, 600, 1000)]
+    found = cf._contacts(forces, [_cop(n, 0.0, 0.0)] * 3, RATE)
+    assert [k for k, _, _ in found] == [2, 3]
+
+
+def test_a_platform_without_its_cop_is_an_error_not_dropped():
+    n = 1000
+    with pytest.raises(ValueError):
+        cf._contacts([_pulse(n, 100, 300), _pulse(n, 400, 600)], [_cop(n, 0.0, 0.0)], RATE)
+
+
+def test_two_contacts_either_direction_and_off_the_origin():
+    # two plates centred on x = 1000 at y = 5300 and 5900 (the travel between the CoPs is the
+    # difference of their positions, far from their sum); walking +y right is +x, and with the
+    # contacts' times reversed (walking -y) it is -x
+    centres = np.array([[1000.0, 1000.0], [5300.0, 5900.0], [0.0, 0.0]])
+    fwd = _contacts_at([1090.0, 950.0], [5250.0, 5950.0])
+    np.testing.assert_allclose(cf._sides(fwd, centres, 2), [-90.0, 50.0], atol=1e-9)
+    back = _contacts_at([1090.0, 950.0], [5250.0, 5950.0], times=np.array([1.0, 0.0]))
+    np.testing.assert_allclose(cf._sides(back, centres, 2), [90.0, -50.0], atol=1e-9)
+    # 30.5 degrees off the plates' line is more than 30: not along it
+    a = np.radians(30.5)
+    walk = _contacts_at([1000.0, 1000.0 + 600.0 * np.sin(a)], [5300.0, 5300.0 + 600.0 * np.cos(a)])
+    assert isinstance(cf._sides(walk, centres, 2), str)
+
+
+def test_offsets_in_an_x_up_lab():
+    # X up: the floor is (y, z), right-handed (y x z = x); walking +z, right is +y
+    contacts = [
+        (k + 1, 0.5 * k, np.array([0.0, y, z]))
+        for k, (y, z) in enumerate([(60.0, 0.0), (-60.0, 600.0), (60.0, 1200.0)])
+    ]
+    side = cf._sides(contacts, None, 0)
+    np.testing.assert_allclose(side, -(np.array([60.0, -60.0, 60.0]) - 20.0), atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("offsets", "feet"),
+    [
+        # the alternating sum decides the first foot, not a sum weighted otherwise: right
+        # first here (-16 - 10 - 10 + 14 < 0), the last contact 14 mm on the wrong side
+        ([-16.0, 10.0, -10.0, -14.0], ([1, 3], [2, 4])),
+        # an alternating sum of exactly 0, or 0.5: the first contact is left (not right)
+        ([20.0, 5.0, -15.0, 0.0], ([2, 4], [1, 3])),
+        ([20.0, 5.0, -14.5, 0.0], ([2, 4], [1, 3])),
+    ],
+)
+def test_the_first_foot_from_the_alternating_sum(monkeypatch, offsets, feet):
+    monkeypatch.setattr(cf, "_sides", lambda *a: np.array(offsets))
+    forces, cops, corners = _walk([0.0] * 4)
+    assert _assign(monkeypatch, forces, cops, corners)[:2] == feet
+
+
+def test_metres_scale_the_cops_and_the_platform_centres_by_1000(monkeypatch):
+    forces, cops, corners = _walk([0.08, -0.08], scale=1e-3)
+    corners = [c / 1000.0 for c in corners]
+    seen = {}
+    sides = cf._sides
+
+    def spy(found, centres, up):
+        seen["cop"], seen["centres"] = [c[2] for c in found], centres
+        return sides(found, centres, up)
+
+    monkeypatch.setattr(cf, "_sides", spy)
+    right, left, _ = _assign(monkeypatch, forces, cops, corners, units="m")
+    assert (right, left) == ([1], [2])
+    np.testing.assert_allclose(seen["cop"][1], [-80.0, 600.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(seen["centres"][:, 1], [0.0, 600.0, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("params", [{}, {"POINT": {}}, {"POINT": {"UNITS": {}}}])
+def test_missing_point_units_mean_millimetres(monkeypatch, params):
+    forces, cops, corners = _walk([80.0, -80.0, 80.0])
+    fake = _FakeEzc3d(cops, corners)
+    fake._c["parameters"] = params
+    monkeypatch.setitem(sys.modules, "ezc3d", fake)
+    right, left, note = cf.assign_by_cop(Path("trial.c3d"), forces, RATE)
+    assert (right, left) == ([1, 3], [2]) and "-53, +107, -53 mm" in note

@@ -100,8 +100,9 @@ def _sides(
     if len(contacts) == 2 and abs(np.dot(travel, d)) < np.cos(np.radians(30)) * np.hypot(*travel):
         return "the two platforms are not laid along the direction of travel"
     rel = pts - c0
-    # cross(d, r) . up in the right-handed (horiz[0], horiz[1], up) order of the lab axes
-    sign = 1.0 if (horiz[0], horiz[1], up) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+    # cross(d, r) . up with the floor axes in ascending order: (x, y) under z and (y, z) under
+    # x are right-handed, (x, z) under y is not (x cross z = -y)
+    sign = -1.0 if up == 1 else 1.0
     return np.asarray(sign * (d[0] * rel[:, 1] - d[1] * rel[:, 0]), dtype=float)
 
 
@@ -146,7 +147,7 @@ def assign_by_cop(
     note = (
         f"platforms assigned to the feet from the centre of pressure: contacts in time order on "
         f"platforms {order}, {offs} mm from the line of progression (right of it: the right "
-        f"foot): right {','.join(map(str, right))}, left {','.join(map(str, left)) or '-'} "
+        f"foot): right {','.join(map(str, right))}, left {','.join(map(str, left))} "
         "(--plate and --left-plate choose them)"
     )
     return right, left, note
