@@ -190,7 +190,7 @@ def _transmission(
                 continue
             rows.append([name, loc, float(b.rms_ms2[i]), float(res.rms_ms2[i]),
                          float(res.rms_ms2[i] / b.rms_ms2[i])])  # fmt: skip
-        tf = [r[4] for r in rows if r[0] == name]
+        tf = [float(r[4]) for r in rows if r[0] == name]
         locs = [r[1] for r in rows if r[0] == name]
         lo, hi = min(range(len(tf)), key=tf.__getitem__), max(range(len(tf)), key=tf.__getitem__)
         findings.append(_direction(name, tf))
