@@ -248,8 +248,11 @@ _NOT_NAMES = re.compile(r"\.(toml|csv|md|py|html|json|npz|txt|mot|c3d)$|__mutmut
 def _quoted_names() -> dict[str, str]:
     names: dict[str, str] = {}
     for doc in _DOCS:
-        for match in _NAME.finditer(doc.read_text(encoding="utf-8")):
+        text = doc.read_text(encoding="utf-8")
+        for match in _NAME.finditer(text):
             name = match.group(0)
+            if text.startswith("*", match.end()):  # a glob of mutmut's mutant names
+                continue
             if not _NOT_NAMES.search(name):
                 names.setdefault(name, doc.relative_to(ROOT).as_posix())
     return names

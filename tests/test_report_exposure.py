@@ -221,3 +221,41 @@ def test_direction_of_the_layer_counts_factors_above_one(tf, want):
     from biodyn.report_exposure import _direction
 
     assert _direction("alpha", tf) == f"the layer {want} for alpha"
+
+
+def test_side_by_side_a_w_table_of_two_sets_and_a_mat(tmp_path):
+    """The side-by-side table: a row per location, a column per set and variant, and the
+    differences beta - alpha (no layer) and layer - no layer per set, each recomputed here from
+    exposure() on the same record (the page's %.4g: REL, and half a unit of the 4th digit of the
+    larger term for a difference)."""
+    rec = synthetic_plate_record(duration_s=3.0, seed=3)
+    write_acceleration(tmp_path / "plate.csv", rec, header="SYNTHETIC test record")
+    (tmp_path / "study.toml").write_text(
+        '[report]\nparams = ["alpha", "beta"]\nsections = ["exposure"]\n'
+        f"[layer]\nstiffness = {LAYER[0]}\ndamping = {LAYER[1]}\nmass = {LAYER[2]}\n"
+        '[exposure]\nrecord = "plate.csv"\n'
+    )
+    out = tmp_path / "r.html"
+    assert main(["report", str(tmp_path / "study.toml"), "--out", str(out)]) == 0
+    rows = _one(_tables(out.read_text(encoding="utf-8")), "a_w side by side")
+    from biodyn.vibration.exposure import read_acceleration
+
+    record = read_acceleration(tmp_path / "plate.csv")
+    fas7 = biodyn.models.fas7()
+    layered = add_layer(fas7, stiffness=LAYER[0], damping=LAYER[1], mass=LAYER[2])
+    aw = {}
+    for name in ("alpha", "beta"):
+        p = fas7._as_params(name)
+        aw[name, "no layer"] = exposure(fas7, record, p).rms_ms2
+        aw[name, "layer"] = exposure(layered, record, np.concatenate([p, LAYER[:2]])).rms_ms2
+    locs = exposure(fas7, record, fas7._as_params("alpha")).locations
+    assert [r[0] for r in rows] == list(locs)
+    order = [("alpha", "no layer"), ("alpha", "layer"), ("beta", "no layer"), ("beta", "layer")]
+    for i, r in enumerate(rows):
+        got = [float(c) for c in r[1:]]
+        want = [aw[k][i] for k in order]
+        want += [aw["beta", "no layer"][i] - aw["alpha", "no layer"][i]]
+        want += [aw[n, "layer"][i] - aw[n, "no layer"][i] for n in ("alpha", "beta")]
+        scale = max(abs(w) for w in want[:4])
+        np.testing.assert_allclose(got[:4], want[:4], rtol=REL)
+        np.testing.assert_allclose(got[4:], want[4:], rtol=REL, atol=2 * REL * scale)

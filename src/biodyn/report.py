@@ -518,6 +518,9 @@ def _exposure_section(st: _Study) -> list[str]:
             f"{model.name} {', '.join(drawn)}: {weighting}-weighted exposure on one scale",
         )
     )
+    from biodyn.report_exposure import exposure_side_by_side
+
+    body += exposure_side_by_side(weighting, record, done)
     cols = ["set", "variant", "location", "a_w (m/s2)", "MTVV (m/s2)", "VDV (m/s1.75)"]
     if dur is not None:
         cols.append(f"A(8) for {float(dur):g} h (m/s2)")

@@ -165,6 +165,32 @@ def _uncertainty(
     ]
 
 
+def exposure_side_by_side(
+    weighting: str, record: Any, results: Sequence[tuple[str, str, Any, Any, Any]]
+) -> list[str]:
+    """a_w of every set and variant side by side, a row per location, with the differences a
+    reader compares: the second set minus the first (without the layer) and, per set, the
+    layer minus no layer."""
+    keys = [(name, tag) for name, tag, *_ in results]
+    res = {(name, tag): r for name, tag, _, _, r in results}
+    names = list(dict.fromkeys(name for name, _ in keys))
+    layered = any(tag == "layer" for _, tag in keys)
+    cols = ["location"] + [f"{n} ({t})" if layered else n for n, t in keys]
+    diffs: list[tuple[str, tuple[str, str], tuple[str, str]]] = []
+    if len(names) >= 2:
+        diffs.append((f"{names[1]} - {names[0]}", (names[1], "no layer"), (names[0], "no layer")))
+    if layered:
+        diffs += [(f"{n}: layer - no layer", (n, "layer"), (n, "no layer")) for n in names]
+    cols += [d[0] for d in diffs]
+    locations = res[keys[0]].locations
+    rows = []
+    for i, loc in enumerate(locations):
+        row: list[Any] = [loc] + [float(res[k].rms_ms2[i]) for k in keys]
+        row += [float(res[a].rms_ms2[i] - res[b].rms_ms2[i]) for _, a, b in diffs]
+        rows.append(row)
+    return [_table(cols, rows, f"a_w side by side (m/s2), {weighting}-weighted, {record.source}")]
+
+
 def _direction(name: str, tf: Sequence[float]) -> str:
     """Whether the layer raises or lowers a_w, said over all foot locations (a factor above 1
     raises it: a mat can amplify near its own resonance)."""

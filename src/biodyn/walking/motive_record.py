@@ -535,12 +535,7 @@ def analyze_record(
     if auto:
         n_harmonics, h_choice = choose_harmonics(rec.t, rec.f, wins)
     ks = np.array([w.index for w in wins], dtype=np.intp)
-    feet = (lead, "right" if lead == "left" else "left")  # T1's foot, then T2's
-    implied = windows_body_mass(rec.t, rec.f, wins, rec.fl, notes=notes, feet=feet)
-    check_implied_mass(implied, src, mode, notes)
-    mass_agreement(implied, body_mass, getattr(record, "subject_mass_kg", None), notes)
-    model_mass = float(mdl.static_mass(params))  # masses may be parameters of the vector
-    mass = _body_mass(body_mass, implied, model_mass)
+    implied, model_mass, mass = _masses(rec, lead, body_mass, record, mdl, params, src, mode, notes)
     zn = (form == "fourier") if zero_net_force is None else bool(zero_net_force)
     bound = DEFAULT_MAX_FORCE_BW if max_force_bw == "default" else max_force_bw
     system = SwitchedSystem.from_model(mdl, params, mass_scale=mass / model_mass)
@@ -619,6 +614,20 @@ def analyze_record(
         stride_band=stride_band(fits),
         path_band=path_band(fits[0]),
     )
+
+
+def _masses(
+    rec: Any, lead: str, body_mass: Any, record: GroundForceRecord, mdl: Any, params: Any,
+    src: str, mode: Literal["strict", "warn"], notes: list[str],
+) -> tuple[float, float, float]:  # fmt: skip
+    """The body mass the record implies (checked, and compared with the file's and the given
+    one), the model's, and the mass the fits scale the model to."""
+    feet = (lead, "right" if lead == "left" else "left")  # T1's foot, then T2's
+    implied = windows_body_mass(rec.t, rec.f, rec.selected, rec.fl, notes=notes, feet=feet)
+    check_implied_mass(implied, src, mode, notes)
+    mass_agreement(implied, body_mass, getattr(record, "subject_mass_kg", None), notes)
+    model_mass = float(mdl.static_mass(params))  # masses may be parameters of the vector
+    return implied, model_mass, _body_mass(body_mass, implied, model_mass)
 
 
 def _record_meta(record: GroundForceRecord) -> dict[str, Any]:
