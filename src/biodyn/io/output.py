@@ -7,7 +7,7 @@ through :func:`atomic_open` / :func:`atomic_write`:
   name in an existing, writable folder; a directory, a device (``/dev/full``), a FIFO, a socket
   or -- unless ``follow_symlinks`` -- a symbolic link is refused with one
   :class:`~biodyn.errors.OutputError` line and left untouched;
-* the data go to a unique temporary file in the target's folder (:func:`tempfile.mkstemp`, so
+* the data go to a unique temporary file in the target's folder (a random name created with ``O_EXCL``, so
   two processes writing the same target never share a temporary), are flushed and fsynced, and
   the temporary is renamed over the target with :func:`os.replace` (atomic on POSIX): a reader
   sees the old file or the new one, never half of one;
@@ -26,8 +26,8 @@ import contextvars
 import errno
 import os
 import re
+import secrets
 import stat
-import tempfile
 import unicodedata
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
@@ -35,6 +35,8 @@ from pathlib import Path
 from typing import IO, Any
 
 from biodyn.errors import OutputError
+
+_O_BINARY = getattr(os, "O_BINARY", 0)  # Windows: no newline translation by the OS
 
 __all__ = [
     "atomic_open",
@@ -316,7 +318,16 @@ def atomic_open(
         old_mode = 0o666 & ~umask
     tmp: str | None = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        # the name is bound before the file exists, so an interrupt (SIGINT) that lands just
+        # after the file is created still finds it in ``finally`` (mkstemp's name comes back
+        # only after the file exists: a SIGINT there left the temporary behind)
+        while True:
+            tmp = str(target.parent / f".{target.name}.{secrets.token_hex(4)}.tmp")
+            try:
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | _O_BINARY, 0o600)
+                break
+            except FileExistsError:  # another writer's temporary: never ours to remove
+                tmp = None
         kwargs: dict[str, Any] = {} if "b" in mode else {"encoding": encoding, "newline": newline}
         with os.fdopen(fd, mode, **kwargs) as fh:
             yield fh
