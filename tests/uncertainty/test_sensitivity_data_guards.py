@@ -100,7 +100,7 @@ def test_fit_errors_of_each_draw_by_hand(tmp_path, monkeypatch, as_object):
     m = biodyn.models.fas7()
     path = _write(tmp_path / "curves.csv", T_ROWS + AM_ROWS)
     data = read_curves(path, m.output_names) if as_object else path
-    r, x, y, ctx = _run_recorded(monkeypatch, m, params="alpha", factors="k_a,c_h", n=2,
+    r, x, y, ctx = _run_recorded(monkeypatch, m, params="beta", factors="k_a,c_h", n=2,
                                  seed=3, data=data, num_resamples=3, chunk_size=5)  # fmt: skip
     assert r.features == feature_names(m.output_names, (), True)
     assert r.features[-2:] == ("eps_T", "eps_AM")
@@ -112,7 +112,7 @@ def test_fit_errors_of_each_draw_by_hand(tmp_path, monkeypatch, as_object):
     np.testing.assert_array_equal(ctx.frequency_hz[ctx.data_idx], np.unique(used))
     assert ctx.data.locations == ("midfoot", "ankle")  # model order
     assert [m.output_names[i] for i in ctx.data_loc] == ["midfoot", "ankle"]
-    p = _params(m, m.parameters("alpha"), ("k_a", "c_h"), x)
+    p = _params(m, m.parameters("beta"), ("k_a", "c_h"), x)
     want = np.array([_by_hand(m, p[s], T_ROWS + AM_ROWS) for s in range(p.shape[0])], dtype=float)
     # the same sums of a few squares by two orders of evaluation: agreement to rounding
     np.testing.assert_allclose(y[:, -2:], want, rtol=1e-10)
@@ -130,7 +130,7 @@ def test_fit_errors_of_each_draw_by_hand(tmp_path, monkeypatch, as_object):
 def test_transmissibility_only_and_apparent_mass_only(tmp_path, monkeypatch):
     m = biodyn.models.fas7()
     kw = dict(params="alpha", factors="k_a", n=2, seed=1, num_resamples=2)
-    rows_t = T_ROWS + [AM_ROWS[-1]]  # the one AM point is out of band: no eps_AM
+    rows_t = [*T_ROWS, AM_ROWS[-1]]  # the one AM point is out of band: no eps_AM
     r, x, y, _ = _run_recorded(monkeypatch, m, data=_write(tmp_path / "t.csv", rows_t), **kw)
     assert r.features == feature_names(m.output_names, (), (True, False))
     assert r.features[-1] == "eps_T" and "eps_AM" not in r.features
@@ -138,7 +138,7 @@ def test_transmissibility_only_and_apparent_mass_only(tmp_path, monkeypatch):
     want = [_by_hand(m, p[s], rows_t)[0] for s in range(p.shape[0])]
     np.testing.assert_allclose(y[:, -1], want, rtol=1e-10)
     monkeypatch.undo()
-    rows_am = AM_ROWS + [T_ROWS[2]]  # the one T point is out of band: no eps_T
+    rows_am = [*AM_ROWS, T_ROWS[2]]  # the one T point is out of band: no eps_T
     r, x, y, ctx = _run_recorded(monkeypatch, m, data=_write(tmp_path / "am.csv", rows_am), **kw)
     assert r.features == feature_names(m.output_names, (), (False, True))
     assert r.features[-1] == "eps_AM" and "eps_T" not in r.features
@@ -155,3 +155,80 @@ def test_a_quantity_that_is_not_a_location_is_refused(tmp_path):
     with pytest.raises(biodyn.errors.BiodynError) as e:
         sensitivity(m, factors="k_a", n=2, num_resamples=2, data=path)
     assert "knee" in str(e.value)
+
+
+def test_one_point_of_each_quantity_is_enough(tmp_path, monkeypatch):
+    # one T point and one AM point: eqs 1, 2 reduce to the modulus of one residual
+    m = biodyn.models.fas7()
+    rows = [T_ROWS[0], AM_ROWS[1]]
+    r, x, y, _ = _run_recorded(monkeypatch, m, params="alpha", factors="k_a", n=2, seed=2,
+                               data=_write(tmp_path / "one.csv", rows), num_resamples=2)  # fmt: skip
+    assert r.features[-2:] == ("eps_T", "eps_AM")
+    p = _params(m, m.parameters("alpha"), ("k_a",), x)
+    want = np.array([_by_hand(m, p[s], rows) for s in range(p.shape[0])], dtype=float)
+    np.testing.assert_allclose(y[:, -2:], want, rtol=1e-10)
+
+
+def test_study_arguments_reach_the_analysis(tmp_path, monkeypatch, capfd):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from SALib.analyze import morris as morris_analyze
+
+    class Counting(ThreadPoolExecutor):
+        calls = 0
+
+        def submit(self, *a, **k):
+            Counting.calls += 1
+            return super().submit(*a, **k)
+
+    m = biodyn.models.fas7()
+    path = _write(tmp_path / "curves.csv", T_ROWS + AM_ROWS)
+    with Counting(max_workers=1) as ex:
+        r, x, y, _ = _run_recorded(monkeypatch, m, params="alpha", method="morris",
+                                   factors="k_a,c_h", n=3, seed=7, data=path, num_resamples=5,
+                                   conf_level=0.8, chunk_size=4, executor=ex)  # fmt: skip
+    n_eval = 3 * (2 + 1)
+    assert r.n_evaluations == n_eval and r.seed == 7 and r.conf_level == 0.8
+    assert Counting.calls == -(-n_eval // 4)  # one task per chunk of 4, on the executor given
+    assert capfd.readouterr().err == ""  # no progress bar unless asked
+    # SALib's Morris analysis called directly on the same sample and features
+    problem = {"num_vars": 2, "names": [f.name for f in r.factors],
+               "bounds": [[f.lower, f.upper] for f in r.factors]}  # fmt: skip
+    for k, name in enumerate(r.features):
+        if np.ptp(y[:, k]) == 0.0:
+            continue
+        si = morris_analyze.analyze(problem, x, y[:, k], num_resamples=5, conf_level=0.8,
+                                    num_levels=4, seed=7)  # fmt: skip
+        for key in ("mu_star", "mu_star_conf", "sigma", "mu"):
+            np.testing.assert_allclose(r.indices[name][key], si[key], rtol=1e-12, err_msg=name)
+    # the defaults: 100 resamples of the bootstrap, no bar
+    monkeypatch.undo()
+    r, x, y, _ = _run_recorded(monkeypatch, m, method="morris", factors="k_a", n=2, seed=1)
+    assert capfd.readouterr().err == ""
+    problem = {"num_vars": 1, "names": ["k_a"],
+               "bounds": [[r.factors[0].lower, r.factors[0].upper]]}  # fmt: skip
+    si = morris_analyze.analyze(problem, x, y[:, 1], num_resamples=100, conf_level=0.95,
+                                num_levels=4, seed=1)  # fmt: skip
+    np.testing.assert_allclose(r.indices[r.features[1]]["mu_star_conf"], si["mu_star_conf"],
+                               rtol=1e-12)  # fmt: skip
+
+
+def test_default_sobol_base_size_is_1024():
+    m = biodyn.models.fas7()
+    r = sensitivity(m, factors="k_a", num_resamples=2)
+    assert r.n_base == 1024 and r.n_evaluations == 1024 * (1 + 2)
+
+
+def test_study_budget_counts_the_sobol_base_rounded_up(tmp_path, monkeypatch):
+    # sobol n = 5 -> 8 base points, d = 1: 24 evaluations; the estimate of _check_budget's
+    # docstring worked out by hand, with the features of a study without data or at_hz
+    m = biodyn.models.fas7()
+    n_feat = len(feature_names(m.output_names))
+    n_f = np.unique(np.concatenate([sens.T_GRID_HZ, sens.AM_GRID_HZ])).size
+    width = 2 * len(m.output_names) + 1 + m.n_dof + 1
+    need = 8 * 24 * (1 + n_feat) * 3 + 16 * 2 * 8 + 16 * 24 * n_f * width
+    monkeypatch.setattr(sens, "memory_budget_bytes", lambda: need - 1)
+    with pytest.raises(biodyn.errors.BiodynError, match="means 24 evaluations"):
+        sensitivity(m, factors="k_a", n=5, num_resamples=2)
+    monkeypatch.setattr(sens, "memory_budget_bytes", lambda: need)
+    assert sensitivity(m, factors="k_a", n=5, num_resamples=2).n_evaluations == 24
