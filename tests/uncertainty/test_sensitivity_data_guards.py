@@ -203,14 +203,16 @@ def test_study_arguments_reach_the_analysis(tmp_path, monkeypatch, capfd):
             np.testing.assert_allclose(r.indices[name][key], si[key], rtol=1e-12, err_msg=name)
     # the defaults: 100 resamples of the bootstrap, no bar
     monkeypatch.undo()
-    r, x, y, _ = _run_recorded(monkeypatch, m, method="morris", factors="k_a", n=2, seed=1)
+    r, x, y, _ = _run_recorded(monkeypatch, m, method="morris", factors="k_a,c_h", n=2, seed=1)
     assert capfd.readouterr().err == ""
-    problem = {"num_vars": 1, "names": ["k_a"],
-               "bounds": [[r.factors[0].lower, r.factors[0].upper]]}  # fmt: skip
-    si = morris_analyze.analyze(problem, x, y[:, 1], num_resamples=100, conf_level=0.95,
-                                num_levels=4, seed=1)  # fmt: skip
-    np.testing.assert_allclose(r.indices[r.features[1]]["mu_star_conf"], si["mu_star_conf"],
-                               rtol=1e-12)  # fmt: skip
+    problem = {"num_vars": 2, "names": [f.name for f in r.factors],
+               "bounds": [[f.lower, f.upper] for f in r.factors]}  # fmt: skip
+    for k in range(4):  # the peaks of the first two locations: conf > 0, moved by the resamples
+        si = morris_analyze.analyze(problem, x, y[:, k], num_resamples=100, conf_level=0.95,
+                                    num_levels=4, seed=1)  # fmt: skip
+        assert np.all(si["mu_star_conf"] > 0)
+        np.testing.assert_allclose(r.indices[r.features[k]]["mu_star_conf"], si["mu_star_conf"],
+                                   rtol=1e-12)  # fmt: skip
 
 
 def test_default_sobol_base_size_is_1024():
