@@ -138,3 +138,14 @@ def test_summary_tie_band(m, word):
     s = bl.baseline_summary(np.array([m]), {"repeat_last_stride": rep, "mean_stride": mean})
     assert s["verdict"].startswith(f"the model ({m:.4f}) {word} repeating the last stride")
     assert f" and {word} the mean stride" in s["verdict"]
+
+
+def test_summary_fractions_count_strict_wins_only():
+    # "better on": a pair where the model equals the baseline is not a win
+    model = np.array([0.9, 0.8, 0.7, 0.6])
+    rep = np.array([0.9, 0.7, 0.8, 0.6])  # one strict win, two ties
+    mean = np.array([0.5, 0.8, 0.7, 0.9])  # one strict win, two ties
+    s = bl.baseline_summary(model, {"repeat_last_stride": rep, "mean_stride": mean})
+    assert s["model_beats_repeat_fraction"] == 0.25
+    assert s["model_beats_mean_fraction"] == 0.25
+    assert s["verdict"].endswith("it is better on 25% and 25% of the stride pairs")

@@ -129,8 +129,12 @@ def test_record_artefacts_by_hand():
     assert type(r["jump_exceeds_measured"]) is bool
 
 
-@pytest.mark.parametrize(("jump", "exceeds"), [(101.5, False), (102.5, True), (-102.5, True)])
+@pytest.mark.parametrize(
+    ("jump", "exceeds"),
+    [(101.5, False), (100.0 * 1.01 + 1.0, False), (102.5, True), (-102.5, True)],
+)
 def test_jump_exceeds_measured_by_1_n_and_1_percent(jump, exceeds):
     # measured first stance sample 100 N: the fit exceeds it beyond 1.01 * 100 + 1 = 102 N
+    # ("by more than": a jump of exactly that much does not)
     fits = [_stride(jump, 150.0, 200.0, 100.0, 90.0), _stride(10.0, 20.0, 30.0, 400.0, 90.0)]
     assert cc.record_contact_artefacts(fits)["jump_exceeds_measured"] is exceeds
