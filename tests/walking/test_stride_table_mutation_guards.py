@@ -123,6 +123,9 @@ def test_csv_by_hand(tmp_path):
     assert f3[:3] == ["F3", "stride", "4"] and f3[4] == "1.024"
     with pytest.raises(Exception, match="--x-out"):
         t.to_csv(tmp_path / "missing" / "s.csv", option="--x-out")
+    # by default a failed write names the CLI option the table is written by
+    with pytest.raises(Exception, match="--strides-out"):
+        t.to_csv(tmp_path / "missing" / "s.csv")
 
 
 def test_pandas_and_xarray_carry_the_curves():
@@ -142,3 +145,25 @@ def test_pandas_and_xarray_carry_the_curves():
     np.testing.assert_allclose(ds["F5_mean"].values, 5 * PHASE * PERIOD + 1.25, rtol=0, atol=1e-12)
     np.testing.assert_allclose(ds["F5_sd"].values, np.sqrt(0.125), rtol=1e-12)
     assert ds["F5_mean"].dims == ("gait_cycle",) and ds["F5_sd"].attrs["units"] == "N"
+    assert ds["F5_sd"].dims == ("gait_cycle",) and ds["F5_mean"].attrs["units"] == "N"
+    assert ds["stride"].attrs["units"] == ""  # stride indices: no unit
+    assert ds["stride"].dtype == np.int64
+
+
+def test_stride_indices_are_integers_whatever_the_input():
+    # an analysis whose strides come as int32 (or a table built by hand with them) still gives
+    # intp indices in the table and int64 labels in the dataset
+    analysis = SimpleNamespace(
+        stride_fits=[_fit(a) for a in AMPS[:2]], strides=np.array([4, 6], dtype=np.int32)
+    )
+    t = st.stride_table(analysis)
+    assert t.strides.dtype == np.intp
+    hand = st.StrideTable(np.array([4, 6], dtype=np.int32), t.curves)
+    assert hand.to_xarray()["stride"].dtype == np.int64
+
+
+def test_rows_refuse_strides_and_curves_of_different_counts():
+    t = _table(AMPS[:2])
+    bad = st.StrideTable(t.strides[:1], t.curves)
+    with pytest.raises(ValueError, match="zip"):
+        bad.rows()
