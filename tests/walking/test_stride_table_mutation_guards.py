@@ -121,10 +121,12 @@ def test_csv_by_hand(tmp_path):
     assert lines[3] == "T1_measured,sd," + "," * 101
     f3 = lines[7].split(",")  # F3 of stride 4: 3 tau + 1, e.g. 1.024 at 1 %
     assert f3[:3] == ["F3", "stride", "4"] and f3[4] == "1.024"
-    with pytest.raises(Exception, match="--x-out"):
+    from biodyn.errors import OutputError
+
+    with pytest.raises(OutputError, match=r"^--x-out "):
         t.to_csv(tmp_path / "missing" / "s.csv", option="--x-out")
     # by default a failed write names the CLI option the table is written by
-    with pytest.raises(Exception, match="--strides-out"):
+    with pytest.raises(OutputError, match=r"^--strides-out .*s\.csv: folder .* does not exist"):
         t.to_csv(tmp_path / "missing" / "s.csv")
 
 
