@@ -225,16 +225,22 @@ class AccelerationReader:
         return rows, header
 
     def _read_lines(self, limit: int | None = None) -> list[str]:
-        """Up to ``limit`` (default chunk_rows) data lines, their file line numbers kept."""
+        """Up to ``limit`` (default chunk_rows) data lines, their file line numbers kept.
+
+        Comment and blank lines do not count: a chunk of them alone is not the end of the file."""
         out: list[str] = []
         nums: list[int] = []
         limit = self.chunk_rows if limit is None else limit
-        for line in itertools.islice(self._fh, limit) if limit > 0 else ():
-            self._lineno += 1
-            s = line.strip()
-            if s and not s.startswith("#"):
-                out.append(s)
-                nums.append(self._lineno)
+        more = True
+        while more and len(out) < limit:
+            more = False
+            for line in itertools.islice(self._fh, limit - len(out)):
+                more = True
+                self._lineno += 1
+                s = line.strip()
+                if s and not s.startswith("#"):
+                    out.append(s)
+                    nums.append(self._lineno)
         self._more_linenos = nums
         if not hasattr(self, "_linenos") or not self._linenos:
             self._linenos = nums

@@ -1,0 +1,273 @@
+"""Text acceleration records written by hand: every refusal's message and every number in it.
+
+Each file here is a handful of lines whose rows, rates and channels are known, so the independent
+answer is the file itself: the line a refusal names is counted in the text (comments and blank
+lines included), the sample rate is (n - 1) over the span of the written times, the millisecond
+guess's numbers are the written interval and its inverse (and a thousand times that), and the
+checksum is :mod:`hashlib`'s of the bytes. The rules are the module's documented ones
+(``biodyn.io.acceleration``'s docstring, docs/exposure.md).
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from biodyn.errors import DataFileError
+from biodyn.io.acceleration import AccelerationReader, read_acceleration, sha256_file
+
+
+def _file(tmp_path: Path, text: str, name: str = "rec.csv") -> Path:
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def _refusal(p: Path, channels=None, chunk_rows: int = 1 << 16) -> str:
+    with pytest.raises(DataFileError) as exc:
+        with AccelerationReader(p, channels, chunk_rows=chunk_rows) as rd:
+            for _ in rd.chunks():
+                pass
+    return str(exc.value)
+
+
+def _read(
+    p: Path, channels=None, chunk_rows: int = 1 << 16
+) -> tuple[AccelerationReader, np.ndarray]:
+    with AccelerationReader(p, channels, chunk_rows=chunk_rows) as rd:
+        data = np.concatenate(list(rd.chunks()))
+    return rd, data
+
+
+# -- opening -----------------------------------------------------------------------------------
+def test_missing_file_and_too_few_columns_and_rows(tmp_path):
+    missing = tmp_path / "none.csv"
+    with pytest.raises(DataFileError) as exc:
+        AccelerationReader(missing)
+    assert str(exc.value) == f"acceleration file {missing} does not exist"
+    one = _file(tmp_path, "0.0\n0.1\n0.2\n", "one.txt")
+    assert _refusal(one) == f"{one}: need at least two columns (time s, acceleration m/s^2)"
+    row = _file(tmp_path, "time_s,az\n0.0,1.0\n", "row.csv")
+    assert _refusal(row) == f"{row}: fewer than 2 samples"
+    for text in ("", "# only a comment\n\n", "time_s,az\n# no rows\n"):
+        p = _file(tmp_path, text, "empty.csv")
+        assert _refusal(p) == f"{p}: no numeric rows"
+
+
+def test_undecodable_bytes_are_refused_with_the_path(tmp_path):
+    p = tmp_path / "latin.csv"
+    p.write_bytes(b"time_s,\xe9\n0.0,1.0\n0.1,2.0\n")
+    msg = _refusal(p)
+    assert msg.startswith(f"cannot read acceleration file {p}: ")
+    assert "utf-8" in msg and "decode" in msg
+
+
+# -- delimiters and names -------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("sep", "name"), [(",", "c.csv"), ("\t", "t.tsv"), (";", "s.csv"), ("  ", "w.txt")]
+)
+def test_each_delimiter_gives_the_written_columns(tmp_path, sep, name):
+    rows = "".join(f"{k / 100:.2f}{sep}{k}{sep}{-2 * k}\n" for k in range(5))
+    p = _file(tmp_path, f"time_s{sep}ax{sep}az\n" + rows, name)
+    rd, data = _read(p, ["az", "ax"])
+    assert rd.names == ["time_s", "ax", "az"] and rd.columns == [2, 1]
+    assert rd.labels == ["az", "ax"]
+    np.testing.assert_array_equal(data, [[-2 * k, k] for k in range(5)])
+    assert rd.fs_hz == pytest.approx(100.0, rel=1e-12)
+    assert rd.n_samples == 5
+
+
+def test_a_header_of_the_wrong_length_gives_column_numbers(tmp_path):
+    p = _file(tmp_path, "time_s,az,extra\n0.0,1.0\n0.01,2.0\n0.02,3.0\n")
+    rd = AccelerationReader(p)
+    rd.close()
+    assert rd.names == ["column 1", "column 2"]
+    assert rd.columns == [1]
+
+
+def test_a_trailing_delimiter_is_an_empty_column_not_a_header(tmp_path):
+    p = _file(tmp_path, "0.0,1.0,\n0.01,2.0,\n0.02,3.0,\n")
+    rd, data = _read(p, ["2"])
+    assert rd.names == ["column 1", "column 2", "column 3"]
+    np.testing.assert_array_equal(data[:, 0], [1.0, 2.0, 3.0])
+    assert rd.fs_hz == pytest.approx(100.0, rel=1e-12)  # 2 intervals over 0.02 s
+
+
+# -- choosing channels ----------------------------------------------------------------------------
+def _tri(tmp_path: Path) -> Path:
+    return _file(tmp_path, "time_s,ax,AZ\n0.0,1.0,10.0\n0.01,2.0,20.0\n0.02,3.0,30.0\n")
+
+
+def test_channel_choice_refusals_list_the_columns(tmp_path):
+    p = _tri(tmp_path)
+    listing = "1: time_s, 2: ax, 3: AZ"
+    assert _refusal(p) == (
+        f"{p} has 2 acceleration columns ({listing}); choose one with "
+        "--channel NAME|N (channel=...), or all three axes with --axes x,y,z"
+    )
+    for num in ("0", "4", "-1"):
+        assert _refusal(p, [num]) == (
+            f"{p}: column {int(num)} does not exist; columns count from 1 ({listing})"
+        )
+    assert _refusal(p, ["ay"]) == f"{p} has no column 'ay'; columns are {listing}"
+    for time in ("1", "time_s", "TIME_S"):
+        assert _refusal(p, [time]) == (
+            f"{p}: column 1 (time_s) is the time; choose an acceleration column ({listing})"
+        )
+
+
+def test_channels_by_name_any_case_and_by_number(tmp_path):
+    p = _tri(tmp_path)
+    written = {1: [1.0, 2.0, 3.0], 2: [10.0, 20.0, 30.0]}
+    for chans, cols in ((["az"], [2]), ([" AZ "], [2]), (["+3", "2"], [2, 1]), ([3], [2])):
+        rd, data = _read(p, chans)
+        assert rd.columns == cols
+        np.testing.assert_array_equal(data, np.column_stack([written[c] for c in cols]))
+    # the exact name first: "az" and "AZ" both present, each picks its own column
+    q = _file(tmp_path, "t,AZ,az\n0,1,7\n0.01,2,8\n", "two.csv")
+    assert _read(q, ["az"])[0].columns == [2]
+    assert _read(q, ["AZ"])[0].columns == [1]
+
+
+# -- the time unit ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["time_ms", "ms", "t (msec)", "Millisec", "time-milliseconds"])
+def test_a_millisecond_name_is_refused(tmp_path, name):
+    p = _file(tmp_path, f"{name},az\n0.0,1.0\n0.001,2.0\n0.002,3.0\n")
+    assert _refusal(p) == (
+        f"{p}: the time column {name!r} looks like milliseconds; biodyn "
+        "reads time in seconds: divide it by 1000 (and rename it time_s)"
+    )
+
+
+@pytest.mark.parametrize("name", ["atoms", "msx", "time_s", "items"])
+def test_names_that_only_contain_ms_are_seconds(tmp_path, name):
+    p = _file(tmp_path, f"{name},az\n0.0,1.0\n0.001,2.0\n0.002,3.0\n")
+    rd, _ = _read(p)
+    assert rd.fs_hz == pytest.approx(1000.0, rel=1e-9)
+
+
+@pytest.mark.parametrize(("dt", "fs"), [("0.2", 5.0), ("0.125", 8.0), ("10", 0.1), ("2.5", 0.4)])
+def test_intervals_that_mean_milliseconds_are_refused_with_the_numbers(tmp_path, dt, fs):
+    step = float(dt)
+    p = _file(tmp_path, "".join(f"{k * step:g},{k}\n" for k in range(4)))
+    assert _refusal(p) == (
+        f"{p}: the time column looks like milliseconds (intervals of "
+        f"{step:g} give {fs:g} Hz if seconds, {1000 * fs:g} Hz if milliseconds); "
+        "biodyn reads time in seconds: divide it by 1000"
+    )
+
+
+@pytest.mark.parametrize(("dt", "fs"), [("0.1", 10.0), ("20", 0.05), ("10.5", 1 / 10.5)])
+def test_rates_at_the_guess_limits_are_read_as_seconds(tmp_path, dt, fs):
+    # 10 Hz is not under 10 Hz; 0.05 Hz would be 50 Hz in milliseconds, below the usual 100 Hz
+    p = _file(tmp_path, f"0,1\n{dt},2\n")
+    rd, data = _read(p)
+    assert rd.fs_hz == pytest.approx(fs, rel=1e-12)
+    assert rd.fs_whole() == pytest.approx(fs, rel=1e-12)
+    np.testing.assert_array_equal(data[:, 0], [1.0, 2.0])
+
+
+# -- bad rows: the line counted in the file ----------------------------------------------------------
+def test_text_in_numbers_and_short_rows_name_the_file_line(tmp_path):
+    head = "# rig 3\n\ntime_s,ax,az\n# calibrated\n"  # lines 1-4
+    rows = "0.00,1,2\n0.01,1,2\n\n0.02,1,abc\n"  # lines 5, 6, (7 blank), 8
+    p = _file(tmp_path, head + rows)
+    assert _refusal(p, ["az"]) == f"{p}, line 8: not a number: '0.02,abc'"
+    # the same line when it falls in a later chunk (two rows per chunk: lines 5-6, then 8)
+    assert _refusal(p, ["az"], chunk_rows=2) == f"{p}, line 8: not a number: '0.02,abc'"
+    short = _file(tmp_path, head + "0.00,1,2\n0.01,1\n", "short.csv")
+    assert _refusal(short, ["az"]) == f"{short}, line 6: has 2 columns; need 3"
+    assert _refusal(short, ["az", "2"]) == f"{short}, line 6: has 2 columns; need 3"
+
+
+def test_a_chunk_of_comment_lines_alone_is_not_the_end_of_the_record(tmp_path):
+    # before the fix, a chunk whose lines were all comments or blank ended the record silently
+    # (two samples of four read in chunks of two); every written row must be read
+    p = _file(tmp_path, "time_s,az\n# lead-in\n0.00,1\n0.01,2\n# pause\n\n0.02,3\n0.03,4\n")
+    for rows in (2, 3, 100):
+        rd, data = _read(p, chunk_rows=rows)
+        np.testing.assert_array_equal(data[:, 0], [1.0, 2.0, 3.0, 4.0])
+        assert rd.n_samples == 4
+        assert rd.fs_whole() == pytest.approx(100.0, rel=1e-12)
+    # and the line numbers stay those of the file (line 8 holds the bad row)
+    q = _file(tmp_path, "time_s,az\n0.00,1\n0.01,2\n# pause\n\n0.02,3\n0.03,4\n0.04,x\n", "q.csv")
+    for rows in (2, 3, 100):
+        assert _refusal(q, chunk_rows=rows) == f"{q}, line 8: not a number: '0.04,x'"
+
+
+# -- the checks of each chunk ------------------------------------------------------------------------
+def _rows(times, start_line=2) -> str:
+    return "time_s,az\n" + "".join(f"{t},{k}\n" for k, t in enumerate(times))
+
+
+@pytest.mark.parametrize("chunk", [2, 3, 100])
+def test_a_repeated_time_is_refused_on_its_line(tmp_path, chunk):
+    # rows on lines 2..7; the time 0.03 repeats on line 6 (the fifth row)
+    p = _file(tmp_path, _rows(["0.00", "0.01", "0.02", "0.03", "0.03", "0.04"]))
+    assert _refusal(p, chunk_rows=chunk) == f"{p}, line 6: time must increase; it does not"
+    back = _file(tmp_path, _rows(["0.00", "0.01", "0.02", "0.01", "0.04", "0.05"]), "back.csv")
+    assert _refusal(back, chunk_rows=chunk) == f"{back}, line 5: time must increase; it does not"
+
+
+@pytest.mark.parametrize(("chunk", "row"), [(2, 5), (3, 4), (100, 1)])
+def test_nan_is_refused_near_the_first_row_of_its_chunk(tmp_path, chunk, row):
+    # the NaN is in the fifth row; the message names the first row of the chunk holding it
+    text = "time_s,az\n" + "".join(f"{k / 100:.2f},{'nan' if k == 4 else k}\n" for k in range(6))
+    p = _file(tmp_path, text)
+    assert _refusal(p, chunk_rows=chunk) == f"{p}: NaN or infinite values near row {row}"
+
+
+def test_an_uneven_interval_is_named_with_its_line_and_times(tmp_path):
+    # 100 Hz to two decimals (precision 0.01 s); the interval from 0.03 (line 5) to 0.05 (line 6)
+    # is twice the step. The step is that of the first chunk: 0.06 s over 5 intervals when it
+    # holds the whole record, 0.01 s when it ends before the gap; in chunks of 2 and 4 the gap
+    # is the first interval of a later chunk (it starts at the previous chunk's last time), in
+    # chunks of 3 the second
+    p = _file(tmp_path, _rows(["0.00", "0.01", "0.02", "0.03", "0.05", "0.06"]))
+    for chunk, h in ((100, 0.012), (4, 0.01), (3, 0.01), (2, 0.01)):
+        assert _refusal(p, chunk_rows=chunk) == (
+            f"{p}, line 6: samples are not uniformly spaced (intervals 0.01 to 0.02 s for "
+            f"{h:g} s, beyond the time column's printed precision of 0.01 s): the worst interval "
+            "is 0.02 s, from 0.03 to 0.05 s; resample the record to a constant rate first"
+        )
+
+
+def test_the_precision_is_the_finest_printed_in_the_first_rows(tmp_path):
+    # the first time printed "0" (no decimals) must not widen the tolerance to 1 s: the others
+    # carry two decimals, so an interval of 0.015 s at a step of 0.01 s is uneven
+    p = _file(tmp_path, _rows(["0", "0.01", "0.02", "0.03", "0.045", "0.055"]))
+    assert _refusal(p, chunk_rows=4).startswith(f"{p}, line 6: samples are not uniformly spaced")
+    # one unit of the last printed digit is rounding, not unevenness: read as 100 Hz
+    q = _file(tmp_path, _rows(["0", "0.010", "0.020", "0.030", "0.041", "0.050"]), "q.csv")
+    rd, data = _read(q, chunk_rows=4)
+    assert data.shape == (6, 1)
+    assert rd.fs_whole() == pytest.approx(100.0, rel=1e-12)
+
+
+# -- the whole-record reader and the checksum ------------------------------------------------------
+def test_read_acceleration_times_source_and_checksum(tmp_path):
+    p = _file(tmp_path, "# t0 = 2 s\ntime_s,az\n2.00,1.5\n2.01,-1.5\n2.02,0.5\n2.03,0.25\n")
+    r = read_acceleration(p)
+    np.testing.assert_array_equal(r.acceleration_ms2, [1.5, -1.5, 0.5, 0.25])
+    np.testing.assert_allclose(r.time_s, 2.0 + np.arange(4) / 100.0, rtol=0, atol=1e-12)
+    assert r.fs_hz == pytest.approx(100.0, rel=1e-12)
+    assert r.source == str(p)  # one acceleration column: the path alone
+    assert r.sha256 == hashlib.sha256(p.read_bytes()).hexdigest()
+    q = _file(tmp_path, "time_s,ax,az\n0.00,1,5\n0.01,2,6\n0.02,3,7\n", "tri.csv")
+    for channel in ("az", 3, "3"):
+        r = read_acceleration(q, channel=channel)
+        np.testing.assert_array_equal(r.acceleration_ms2, [5.0, 6.0, 7.0])
+        assert r.source == f"{q}:az"
+
+
+def test_sha256_of_a_file_longer_than_one_block(tmp_path):
+    p = tmp_path / "big.bin"
+    data = np.random.default_rng(1).bytes(3 * (1 << 20) + 17)  # three 1 MiB blocks and a tail
+    p.write_bytes(data)
+    assert sha256_file(p) == hashlib.sha256(data).hexdigest()
+    e = tmp_path / "empty.bin"
+    e.write_bytes(b"")
+    assert sha256_file(e) == hashlib.sha256(b"").hexdigest()
