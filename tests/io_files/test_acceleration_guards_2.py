@@ -271,3 +271,108 @@ def test_sha256_of_a_file_longer_than_one_block(tmp_path):
     e = tmp_path / "empty.bin"
     e.write_bytes(b"")
     assert sha256_file(e) == hashlib.sha256(b"").hexdigest()
+
+
+# -- C3D analog channels (files written byte by byte; ezc3d, a second reader, for the values) -------
+def _c3d(tmp_path: Path, name: str = "rec.c3d", labels=None, raw=None):
+    ezc3d = pytest.importorskip("ezc3d")
+    from tests.io_files import test_exposure_c3d_chunks as w
+
+    p = tmp_path / name
+    old = w.LABELS
+    try:
+        w.LABELS = labels or old
+        w.write_c3d(p, w.INTEL, raw is not None, raw=raw)
+    finally:
+        w.LABELS = old
+    return p, ezc3d.c3d(str(p))["data"]["analogs"][0]
+
+
+def test_c3d_channels_by_label_and_number_against_ezc3d(tmp_path):
+    from biodyn.io.acceleration import read_axes, read_c3d_channels
+
+    p, ref = _c3d(tmp_path, "rec.C3D")  # labels Fz, acc_z, acc_x; 53 frames of 4 at 250 Hz
+    sha = hashlib.sha256(p.read_bytes()).hexdigest()
+    for chans, idx in ((["acc_z"], [1]), (["3", "+2"], [2, 1]), (["1"], [0])):
+        recs = read_c3d_channels(p, chans)
+        assert [r.source for r in recs] == [f"{p}:{['Fz', 'acc_z', 'acc_x'][i]}" for i in idx]
+        for r, i in zip(recs, idx, strict=True):
+            np.testing.assert_allclose(r.acceleration_ms2, ref[i], rtol=1e-6, atol=1e-9)
+            assert r.fs_hz == 1000.0 and r.sha256 == sha
+            np.testing.assert_allclose(r.time_s, np.arange(53 * 4) / 1000.0, rtol=0, atol=1e-15)
+    r = read_acceleration(p, channel=2)  # the suffix in capitals is a C3D file too
+    np.testing.assert_allclose(r.acceleration_ms2, ref[1], rtol=1e-6, atol=1e-9)
+    axes = read_axes(p, ("z", "x"))  # found by label: acc_z, acc_x
+    np.testing.assert_allclose(axes["z"].acceleration_ms2, ref[1], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(axes["x"].acceleration_ms2, ref[2], rtol=1e-6, atol=1e-9)
+
+
+def test_c3d_channel_refusals_list_the_channels(tmp_path):
+    from biodyn.io.acceleration import read_axes, read_c3d_channels
+
+    p, _ = _c3d(tmp_path)
+    listing = "1: Fz, 2: acc_z, 3: acc_x"
+    cases = [
+        (None, f"C3D file {p} has analog channels {listing}; name one with --channel"),
+        (
+            ["4"],
+            f"C3D file {p}: analog channel 4 does not exist; channels count from 1 ({listing})",
+        ),
+        (
+            ["0"],
+            f"C3D file {p}: analog channel 0 does not exist; channels count from 1 ({listing})",
+        ),
+        (["acc_y"], f"C3D file {p} has no analog channel 'acc_y'; has {listing}"),
+    ]
+    for chans, msg in cases:
+        with pytest.raises(DataFileError) as exc:
+            read_c3d_channels(p, chans)
+        assert str(exc.value) == msg
+    with pytest.raises(DataFileError) as exc:
+        read_axes(p)
+    assert str(exc.value) == (
+        f"{p}: no column for axis y (columns: time, Fz, acc_z, acc_x); "
+        "name the three with --channel X,Y,Z"
+    )
+
+
+def test_c3d_default_is_the_one_acc_channel(tmp_path):
+    p, ref = _c3d(tmp_path, labels=["Fz", "Accel", "My"])
+    r = read_acceleration(p)
+    assert r.source == f"{p}:Accel"
+    np.testing.assert_allclose(r.acceleration_ms2, ref[1], rtol=1e-6, atol=1e-9)
+
+
+def test_c3d_channel_with_nan_is_refused(tmp_path):
+    from biodyn.io.acceleration import read_c3d_channels
+
+    raw = np.ones((53 * 4, 3), dtype=np.float32)
+    raw[7, 1] = np.nan
+    p, _ = _c3d(tmp_path, raw=raw)
+    assert read_c3d_channels(p, ["acc_x"])[0].acceleration_ms2.size == 53 * 4
+    with pytest.raises(DataFileError) as exc:
+        read_c3d_channels(p, ["acc_z"])
+    assert str(exc.value) == f"C3D file {p}: channel acc_z has NaN/inf or < 2 samples"
+
+
+def test_text_axes_not_found_name_the_file(tmp_path):
+    from biodyn.io.acceleration import read_axes
+
+    p = _file(tmp_path, "time_s,ax,az\n0.00,1,5\n0.01,2,6\n0.02,3,7\n")
+    with pytest.raises(DataFileError) as exc:
+        read_axes(p)
+    assert str(exc.value) == (
+        f"{p}: no column for axis y (columns: time_s, ax, az); name the three with --channel X,Y,Z"
+    )
+
+
+def test_a_file_that_cannot_be_opened_is_refused_with_the_reason(tmp_path, monkeypatch):
+    p = _file(tmp_path, "time_s,az\n0.00,1\n0.01,2\n")
+
+    def denied(self, *args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(Path, "open", denied)  # root reads a mode-000 file: simulate the refusal
+    with pytest.raises(DataFileError) as exc:
+        AccelerationReader(p)
+    assert str(exc.value) == f"cannot read acceleration file {p}: [Errno 13] Permission denied"

@@ -290,7 +290,8 @@ class AccelerationReader:
         dt = np.diff(t)
         if dt.size and np.all(dt > 0):
             fs = 1.0 / float(np.median(dt))
-            if fs < 10.0 and 100.0 <= 1000.0 * fs <= 1e6:
+            # under 10 Hz, a thousand times higher stays under 1e4 Hz: no upper bound to test
+            if fs < 10.0 and 1000.0 * fs >= 100.0:
                 raise DataFileError(
                     f"{self.path}: the time column looks like milliseconds (intervals of "
                     f"{1 / fs:g} give {fs:g} Hz if seconds, {1000 * fs:g} Hz if milliseconds); "
