@@ -17,7 +17,14 @@ import numpy as np
 import pytest
 
 from biodyn.errors import DataFileError
-from biodyn.io.acceleration import AccelerationReader, read_acceleration, sha256_file
+from biodyn.io.acceleration import (
+    AccelerationReader,
+    AccelerationRecord,
+    read_acceleration,
+    read_axes,
+    read_c3d_channels,
+    sha256_file,
+)
 
 
 def _file(tmp_path: Path, text: str, name: str = "rec.csv") -> Path:
@@ -289,8 +296,6 @@ def _c3d(tmp_path: Path, name: str = "rec.c3d", labels=None, raw=None):
 
 
 def test_c3d_channels_by_label_and_number_against_ezc3d(tmp_path):
-    from biodyn.io.acceleration import read_axes, read_c3d_channels
-
     p, ref = _c3d(tmp_path, "rec.C3D")  # labels Fz, acc_z, acc_x; 53 frames of 4 at 250 Hz
     sha = hashlib.sha256(p.read_bytes()).hexdigest()
     for chans, idx in ((["acc_z"], [1]), (["3", "+2"], [2, 1]), (["1"], [0])):
@@ -308,8 +313,6 @@ def test_c3d_channels_by_label_and_number_against_ezc3d(tmp_path):
 
 
 def test_c3d_channel_refusals_list_the_channels(tmp_path):
-    from biodyn.io.acceleration import read_axes, read_c3d_channels
-
     p, _ = _c3d(tmp_path)
     listing = "1: Fz, 2: acc_z, 3: acc_x"
     cases = [
@@ -344,8 +347,6 @@ def test_c3d_default_is_the_one_acc_channel(tmp_path):
 
 
 def test_c3d_channel_with_nan_is_refused(tmp_path):
-    from biodyn.io.acceleration import read_c3d_channels
-
     raw = np.ones((53 * 4, 3), dtype=np.float32)
     raw[7, 1] = np.nan
     p, _ = _c3d(tmp_path, raw=raw)
@@ -356,8 +357,6 @@ def test_c3d_channel_with_nan_is_refused(tmp_path):
 
 
 def test_text_axes_not_found_name_the_file(tmp_path):
-    from biodyn.io.acceleration import read_axes
-
     p = _file(tmp_path, "time_s,ax,az\n0.00,1,5\n0.01,2,6\n0.02,3,7\n")
     with pytest.raises(DataFileError) as exc:
         read_axes(p)
@@ -376,3 +375,18 @@ def test_a_file_that_cannot_be_opened_is_refused_with_the_reason(tmp_path, monke
     with pytest.raises(DataFileError) as exc:
         AccelerationReader(p)
     assert str(exc.value) == f"cannot read acceleration file {p}: [Errno 13] Permission denied"
+
+
+def test_spaces_around_the_delimiters_are_not_part_of_names_or_numbers(tmp_path):
+    p = _file(tmp_path, "time_s; ax ;az\n0.00 ; 1 ; 5\n0.01; 2;6\n")
+    rd, data = _read(p, ["az"])
+    assert rd.names == ["time_s", "ax", "az"]
+    np.testing.assert_array_equal(data[:, 0], [5.0, 6.0])
+    bad = _file(tmp_path, "time_s; ax\n0.00 ; 1\n0.01; x \n", "bad.csv")
+    assert _refusal(bad) == f"{bad}, line 3: not a number: '0.01,x'"
+
+
+def test_record_duration_and_repr():
+    rec = AccelerationRecord.from_array([0.0, 1.0, 0.0, -1.0], 100.0, source="plate")
+    assert rec.duration_s == 4 / 100.0  # samples over the rate, not the span of the times
+    assert repr(rec) == "AccelerationRecord(4 samples at 100 Hz, 0.04 s, source='plate')"
