@@ -390,3 +390,65 @@ def test_record_duration_and_repr():
     rec = AccelerationRecord.from_array([0.0, 1.0, 0.0, -1.0], 100.0, source="plate")
     assert rec.duration_s == 4 / 100.0  # samples over the rate, not the span of the times
     assert repr(rec) == "AccelerationRecord(4 samples at 100 Hz, 0.04 s, source='plate')"
+
+
+# -- records without a header: the first data line is read with the set-up ---------------------------
+def test_headerless_records_keep_their_line_numbers_and_chunk_sizes(tmp_path):
+    # lines 1..6 are rows (a comment on line 1 would shift nothing: it is skipped); the bad value
+    # is on line 5; in chunks of 2 the NaN of the fifth row is in the third chunk (row 5)
+    p = _file(tmp_path, "0.00,1\n0.01,2\n0.02,3\n0.03,4\n0.04,x\n0.05,6\n")
+    for rows in (2, 3, 100):
+        assert _refusal(p, chunk_rows=rows) == f"{p}, line 5: not a number: '0.04,x'"
+    q = _file(tmp_path, "0.00,1\n0.01,2\n0.02,3\n0.03,4\n0.04,nan\n0.05,6\n", "q.csv")
+    assert _refusal(q, chunk_rows=2) == f"{q}: NaN or infinite values near row 5"
+    assert _refusal(q, chunk_rows=3) == f"{q}: NaN or infinite values near row 4"
+
+
+def test_chunks_hold_chunk_rows_data_rows_whatever_the_comments(tmp_path):
+    rows = "".join(f"{k / 100:.2f},{k}\n" for k in range(10))
+    p = _file(tmp_path, "time_s,az\n# a comment\n" + rows)
+    with AccelerationReader(p, chunk_rows=3) as rd:
+        sizes = [c.shape[0] for c in rd.chunks()]
+    assert sizes == [3, 3, 3, 1]
+
+
+def test_a_tab_file_keeps_spaces_inside_names(tmp_path):
+    p = _file(tmp_path, "time s\tacc z\n0.00\t1\n0.01\t2\n", "t.tsv")
+    rd, data = _read(p, ["acc z"])
+    assert rd.names == ["time s", "acc z"]
+    np.testing.assert_array_equal(data[:, 0], [1.0, 2.0])
+
+
+def test_a_name_that_is_a_number_with_letters_is_a_name(tmp_path):
+    p = _tri(tmp_path)
+    assert _refusal(p, ["X3"]) == f"{p} has no column 'X3'; columns are 1: time_s, 2: ax, 3: AZ"
+    c3d, _ = _c3d(tmp_path)
+    with pytest.raises(DataFileError) as exc:
+        read_c3d_channels(c3d, ["X2"])
+    assert str(exc.value) == (
+        f"C3D file {c3d} has no analog channel 'X2'; has 1: Fz, 2: acc_z, 3: acc_x"
+    )
+
+
+def test_a_first_chunk_that_ends_before_it_starts_has_no_rate(tmp_path):
+    # (n - 1) over a negative or zero span is no rate: NaN until the check refuses the record
+    for times, line in ((["0.01", "0.02", "0.00"], 4), (["0.02", "0.01", "0.02"], 3)):
+        p = _file(tmp_path, _rows(times))
+        rd = AccelerationReader(p)
+        assert np.isnan(rd.fs_hz)
+        rd.close()
+        assert _refusal(p) == f"{p}, line {line}: time must increase; it does not"
+
+
+def test_the_millisecond_guess_needs_increasing_times(tmp_path):
+    # a step back or a repeated time is refused as such, not guessed to be milliseconds
+    back = _file(tmp_path, _rows(["0", "0.2", "0.4", "0.3"]))
+    assert _refusal(back) == f"{back}, line 5: time must increase; it does not"
+    rep = _file(tmp_path, _rows(["0", "0.2", "0.2", "0.4"]), "rep.csv")
+    assert _refusal(rep) == f"{rep}, line 4: time must increase; it does not"
+
+
+def test_just_under_a_hundred_hz_in_milliseconds_is_read_as_seconds(tmp_path):
+    p = _file(tmp_path, "0,1\n10.005,2\n")  # 0.09995 Hz: 99.95 Hz if milliseconds, under 100
+    rd, _ = _read(p)
+    assert rd.fs_hz == pytest.approx(1 / 10.005, rel=1e-12)

@@ -300,7 +300,7 @@ class AccelerationReader:
 
     # -- reading -----------------------------------------------------------------------------
     def _parse(self, lines: list[str]) -> FloatArray:
-        cols = [0, *getattr(self, "columns", [1])]
+        cols = [0, *self.columns]
         try:  # numpy's compiled parser; the slow path below only to name the bad line
             with warnings.catch_warnings():
                 warnings.simplefilter("error")
