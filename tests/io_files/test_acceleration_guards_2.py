@@ -452,3 +452,9 @@ def test_just_under_a_hundred_hz_in_milliseconds_is_read_as_seconds(tmp_path):
     p = _file(tmp_path, "0,1\n10.005,2\n")  # 0.09995 Hz: 99.95 Hz if milliseconds, under 100
     rd, _ = _read(p)
     assert rd.fs_hz == pytest.approx(1 / 10.005, rel=1e-12)
+
+
+def test_the_reader_checksum_is_that_of_the_file(tmp_path):
+    p = _file(tmp_path, "time_s,az\n0.00,1\n0.01,2\n")
+    with AccelerationReader(p) as rd:
+        assert rd.sha256() == hashlib.sha256(p.read_bytes()).hexdigest()
