@@ -225,16 +225,22 @@ class AccelerationReader:
         return rows, header
 
     def _read_lines(self, limit: int | None = None) -> list[str]:
-        """Up to ``limit`` (default chunk_rows) data lines, their file line numbers kept."""
+        """Up to ``limit`` (default chunk_rows) data lines, their file line numbers kept.
+
+        Comment and blank lines do not count: a chunk of them alone is not the end of the file."""
         out: list[str] = []
         nums: list[int] = []
         limit = self.chunk_rows if limit is None else limit
-        for line in itertools.islice(self._fh, limit) if limit > 0 else ():
-            self._lineno += 1
-            s = line.strip()
-            if s and not s.startswith("#"):
-                out.append(s)
-                nums.append(self._lineno)
+        more = True
+        while more and len(out) < limit:
+            more = False
+            for line in itertools.islice(self._fh, limit - len(out)):
+                more = True
+                self._lineno += 1
+                s = line.strip()
+                if s and not s.startswith("#"):
+                    out.append(s)
+                    nums.append(self._lineno)
         self._more_linenos = nums
         if not hasattr(self, "_linenos") or not self._linenos:
             self._linenos = nums
@@ -284,7 +290,8 @@ class AccelerationReader:
         dt = np.diff(t)
         if dt.size and np.all(dt > 0):
             fs = 1.0 / float(np.median(dt))
-            if fs < 10.0 and 100.0 <= 1000.0 * fs <= 1e6:
+            # under 10 Hz, a thousand times higher stays under 1e4 Hz: no upper bound to test
+            if fs < 10.0 and 1000.0 * fs >= 100.0:
                 raise DataFileError(
                     f"{self.path}: the time column looks like milliseconds (intervals of "
                     f"{1 / fs:g} give {fs:g} Hz if seconds, {1000 * fs:g} Hz if milliseconds); "
@@ -293,7 +300,7 @@ class AccelerationReader:
 
     # -- reading -----------------------------------------------------------------------------
     def _parse(self, lines: list[str]) -> FloatArray:
-        cols = [0, *getattr(self, "columns", [1])]
+        cols = [0, *self.columns]
         try:  # numpy's compiled parser; the slow path below only to name the bad line
             with warnings.catch_warnings():
                 warnings.simplefilter("error")
