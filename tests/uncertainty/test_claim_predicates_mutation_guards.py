@@ -214,3 +214,102 @@ def test_cov_cells_read_the_nominal_lag_at_the_cov_frequencies():
     m, p, lag = cp._cov_cells(mc)
     assert m == pytest.approx(mod) and p == pytest.approx(2 * mod)
     assert lag == pytest.approx(np.array([[0.1, 1.5, 3.6], [0.0, 0.4, 0.7]]), abs=1e-12)
+
+
+def test_I1_and_D2_margins_from_given_effects(monkeypatch):
+    monkeypatch.setattr(cp, "_dashpot", lambda s: None)
+    ident = {n: 0.5 for n in NAMES if n[:2] in ("k_", "c_")}
+    ident.update(k_f=0.01, c_b=1e-4, c_c=1e-4, c_d=1e-4, k_e=0.08)
+    got = _by_id(c for c in cp._mechanisms(_set("alpha"), "alpha", ident) if c is not None)
+    # the ligament dampings are reported, not required: the weakest is k_f
+    assert got["I1"].margin == pytest.approx(np.log(0.01 / 0.02), rel=1e-12)
+    assert "weakest k_f" in got["I1"].reading and "below: k_f" in got["I1"].reading
+    assert got["D2-matters"].margin == pytest.approx(np.log(0.08 / 0.02), rel=1e-12)
+    assert got["D2-matters"].applies_to == "alpha" and "M3" not in got
+    ident["k_f"] = 0.5
+    got = _by_id(c for c in cp._mechanisms(_set("alpha"), "alpha", ident) if c is not None)
+    assert (
+        got["I1"].margin == pytest.approx(np.log(0.08 / 0.02)) and "below" not in got["I1"].reading
+    )
+
+
+def test_identifiability_is_the_rms_change_of_one_parameter_at_a_time():
+    # second path: one parameter vector at a time instead of the batch
+    s = _set()
+    got = cp._identifiability(s)
+    ft, fa = np.arange(10.0, 101.0), np.arange(2.0, 21.0)
+    t0 = np.abs(biodyn.frequency_response(MODEL, ft, s.p).transmissibility)
+    a0 = np.abs(biodyn.frequency_response(MODEL, fa, s.p).apparent_mass)
+    for n in ("k_a", "k_e", "c_g", "c_h"):
+        p = s.p.copy()
+        p[NAMES.index(n)] *= 1.5
+        t = np.abs(biodyn.frequency_response(MODEL, ft, p).transmissibility)
+        a = np.abs(biodyn.frequency_response(MODEL, fa, p).apparent_mass)
+        d_t = np.sqrt(np.mean((t - t0) ** 2, axis=0)).max()
+        d_a = np.sqrt(np.mean((a - a0) ** 2))
+        assert got[n] == pytest.approx(max(d_t, d_a), rel=1e-9), n
+    assert sorted(got) == sorted(n for n in NAMES if n[:2] in ("k_", "c_"))
+
+
+@pytest.mark.parametrize("carried", [(), ("midfoot",)])
+def test_I7_is_plus_one_unless_a_peak_is_dashpot_carried(monkeypatch, carried):
+    def pe(m, p, loc, band):
+        assert band == (10.0, 200.0)
+        return SimpleNamespace(dashpot_carried=loc in carried, carrying_elements=("b", "e"))
+
+    monkeypatch.setattr(cp, "peak_energy", pe)
+    got = cp._dashpot(_set())
+    assert got.id == "I7" and got.margin == (-1.0 if carried else 1.0)
+    assert ("carried: midfoot via b,e" in got.reading) == bool(carried)
+
+
+def _fake_study(sd_rows, mod, ph, lags):
+    f = np.array([5.0, 10.0, 40.0, 100.0, 150.0])
+    n_loc = len(mod)
+    nominal = np.exp(-1j * np.asarray(lags, dtype=float).T)
+    tab = SimpleNamespace(t_frequency_hz=f[1:4], t_modulus=np.asarray(mod), t_phase=np.asarray(ph))
+    return SimpleNamespace(
+        frequency_hz=f,
+        locations=("ankle", "midfoot", "toes")[:n_loc],
+        t_spread=SimpleNamespace(modulus_sd=np.asarray(sd_rows, dtype=float).T),
+        cov={"sd_over_mean": tab},
+        nominal_transmissibility=nominal,
+    )
+
+
+@pytest.mark.parametrize("role", ["alpha", "beta"])
+def test_monte_carlo_margins_from_a_hand_built_study(monkeypatch, role):
+    # SD of |T| per location over 5, 10, 40, 100, 150 Hz; only 10-100 Hz is averaged
+    sd = [[9.0, 0.1, 0.2, 0.3, 9.0], [0.0, 0.4, 0.5, 0.6, 0.0]]
+    mod = [[0.10, 0.20, 0.30], [0.40, 0.50, 0.60]]
+    ph = [[0.90, 0.10, 0.05], [0.80, 0.20, 0.10]]
+    lags = [[0.0, 0.1, 0.9, 2.0, 2.5], [0.0, 0.3, 0.4, 0.6, 0.7]]  # lag > 0.5 at 40, 100 | 100 Hz
+    study = _fake_study(sd, mod, ph, lags)
+    calls = []
+
+    def mc(m, p, n, sd, seed):
+        calls.append((n, sd, seed))
+        return study
+
+    monkeypatch.setattr(cp, "monte_carlo", mc)
+    monkeypatch.setattr(cp, "MonteCarloResult", SimpleNamespace)
+    got = _by_id(cp._monte_carlo(_set(role), role, 7, 3))
+    assert calls == [(7, 0.2, 3)]
+    assert got["R9"].margin == pytest.approx(0.52 - 0.5, rel=1e-12)
+    assert "7 draws (seed 3)" in got["R9"].reading
+    cm, cpp = np.mean(mod), np.mean(ph)
+    lm, lp = np.mean([0.30, 0.20, 0.60]), np.mean([0.05, 0.10, 0.10])
+    if role == "alpha":
+        assert got["R10"].margin == pytest.approx(np.log(cm / (1.02 * cpp)), rel=1e-12)
+        assert got["R10-lag"].margin == pytest.approx(np.log(lm / (1.02 * lp)), rel=1e-12)
+        assert "3 cells with nominal lag > 0.5 rad" in got["R10-lag"].reading
+        assert {got[i].applies_to for i in ("R10", "R10-lag")} == {"alpha"}
+    else:
+        assert got["R11-literal"].margin == pytest.approx(np.log(cpp / (1.02 * cm)), rel=1e-12)
+        assert got["R11-swapped"].margin == pytest.approx(np.log(cm / (1.02 * cpp)), rel=1e-12)
+        assert got["R11-lag"].margin == pytest.approx(np.log(lm / (1.02 * lp)), rel=1e-12)
+        assert {got[i].applies_to for i in ("R11-literal", "R11-swapped", "R11-lag")} == {"beta"}
+    # no cell lags more than 0.5 rad: the restricted statement is not checkable
+    study.nominal_transmissibility = np.ones_like(study.nominal_transmissibility)
+    got = _by_id(cp._monte_carlo(_set(role), role, 7, 3))
+    assert got["R10-lag" if role == "alpha" else "R11-lag"].holds is None
