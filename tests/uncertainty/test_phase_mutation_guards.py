@@ -145,3 +145,28 @@ def test_restricted_cov_refuses_a_threshold_that_is_not_positive_and_finite(thre
 def test_restricted_cov_names_both_shapes():
     with pytest.raises(BiodynError, match=r"one shape; got \(2, 3\) and \(3, 2\)"):
         restricted_cov(np.zeros((2, 3)), np.zeros((3, 2)))
+
+
+def test_missing_values_read_back_from_json_are_nan_not_a_type_error():
+    # ``to_dict`` and the JSON tables write NaN as None: read back, such a list holds None
+    r = circular_sd_from_resultant([1.0, None])
+    assert r[0] == 0.0 and np.isnan(r[1])
+    assert np.isnan(circular_sd([0.1, None, 0.2]))
+    assert np.isnan(circular_mean([0.1, None, 0.2]))
+    assert np.isnan(branch_cov([0.1, None, 0.2], turns=(0,))[0])
+    got = restricted_cov([0.2, None, 0.4, 0.9], [-1.0, -1.0, -2.0, None], 0.5)
+    assert got.mask.tolist() == [True, False, True, False]
+    assert got.mean == pytest.approx(0.3)
+
+
+def test_branch_cov_of_identical_zero_angles_is_nan_without_a_warning():
+    # SD 0 over |mean| 0: 0 / 0 is NaN, an undefined COV, not a warning
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cov = branch_cov(np.zeros(4), turns=(0,))
+    assert np.isnan(cov[0])
+
+
+def test_the_resultant_refusal_is_the_whole_message():
+    with pytest.raises(BiodynError, match=r"^mean resultant length must be in \[0, 1\]$"):
+        circular_sd_from_resultant(1.5)

@@ -45,7 +45,7 @@ def circular_sd_from_resultant(r: ArrayLike) -> FloatArray:
     if np.any((r < 0) | (r > 1 + 1e-12)):
         raise BiodynError("mean resultant length must be in [0, 1]")
     with np.errstate(divide="ignore"):
-        return np.sqrt(-2.0 * np.log(np.clip(r, 0.0, 1.0)))
+        return np.sqrt(-2.0 * np.log(np.minimum(r, 1.0)))  # r < 0 refused above
 
 
 def circular_sd(phases: ArrayLike, axis: int = 0) -> FloatArray:
