@@ -313,3 +313,42 @@ def test_monte_carlo_margins_from_a_hand_built_study(monkeypatch, role):
     study.nominal_transmissibility = np.ones_like(study.nominal_transmissibility)
     got = _by_id(cp._monte_carlo(_set(role), role, 7, 3))
     assert got["R10-lag" if role == "alpha" else "R11-lag"].holds is None
+
+
+class _PeakSet(_Set):
+    """A real set whose apparent-mass peak is given by hand."""
+
+    def __init__(self, base: _Set, peak: tuple[float, float]):
+        super().__init__(base.m, base.p)
+        self.peak = peak
+
+    def am_peak(self):
+        return self.peak
+
+
+def test_D9_D11_D12_D16_margins_of_a_hand_made_partner():
+    a = _set("alpha")
+    up = {n: a[n] * 2.0 for n in ("k_b", "k_c", "k_d", "c_b", "c_c")} | {"c_d": a["c_d"] * 1.2}
+    b = _set("alpha", **up, k_g=a["k_g"] * 3.0)
+    got = _by_id(cp._cross(_PeakSet(a, (0.8, 1.0)), _PeakSet(b, (5.0, 2.0))))
+    assert got["D9"].margin == pytest.approx(np.log(1.2) - np.log(1.001), rel=1e-12)
+    # the same k_h on both sides: D11 fails by log(1 / 1.001) (alpha's m_b, m_c move as one)
+    assert got["D11"].margin == pytest.approx(-np.log(1.001), rel=1e-9)
+    assert got["D12"].margin == pytest.approx(
+        min(np.log(1 / 0.8), np.log(5 / 4.5), np.log(6.5 / 5))
+    )
+    got = _by_id(cp._cross(_PeakSet(a, (0.8, 1.0)), _PeakSet(b, (6.0, 2.0))))
+    assert got["D12"].margin == pytest.approx(np.log(6.5 / 6.0), rel=1e-12)
+    # D16: beta with alpha's k_c, k_g; midfoot by its column index, rms over 10-100 and 2-20 Hz
+    sub = b.p.copy()
+    for n in ("k_c", "k_g"):
+        sub[NAMES.index(n)] = a[n]
+    ft, fam = np.arange(10.0, 101.0), np.arange(2.0, 21.0)
+    j = biodyn.frequency_response(MODEL, ft, b.p).locations.index("midfoot")
+    tb = np.abs(biodyn.frequency_response(MODEL, ft, b.p).transmissibility[:, j])
+    ts = np.abs(biodyn.frequency_response(MODEL, ft, sub).transmissibility[:, j])
+    ab = np.abs(biodyn.frequency_response(MODEL, fam, b.p).apparent_mass)
+    as_ = np.abs(biodyn.frequency_response(MODEL, fam, sub).apparent_mass)
+    dm, da = np.sqrt(np.mean((ts - tb) ** 2)), np.sqrt(np.mean((as_ - ab) ** 2))
+    assert dm > 0 and da > 0
+    assert got["D16"].margin == pytest.approx(min(np.log(dm / 0.05), np.log(da / 0.01)), rel=1e-9)
