@@ -352,3 +352,53 @@ def test_D9_D11_D12_D16_margins_of_a_hand_made_partner():
     dm, da = np.sqrt(np.mean((ts - tb) ** 2)), np.sqrt(np.mean((as_ - ab) ** 2))
     assert dm > 0 and da > 0
     assert got["D16"].margin == pytest.approx(min(np.log(dm / 0.05), np.log(da / 0.01)), rel=1e-9)
+
+
+def _catalogue_checkable() -> dict[str, tuple[str | None, str]]:
+    """id -> (first quote of the row, "applies to") of the catalogue's checkable table."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "models" / "fas7_claims.md").read_text()
+    part = text.split("| id | quote (short) | where | applies to |")[1].split("\n\n")[0]
+    rows, prev = {}, None
+    for line in part.splitlines():
+        m = re.match(r"\| ([^|]+) \| ([^|]+) \| [^|]+ \| ([^|]+) \|", line)
+        if not m or m.group(1).startswith("-"):
+            continue
+        q = re.search(r'"(.*?)"', m.group(2))
+        quote = prev if m.group(2).startswith("idem") else (q.group(1) if q else None)
+        for cid in m.group(1).split(","):
+            rows[cid.strip()] = (quote, m.group(3).strip())
+        prev = quote
+    return rows
+
+
+def _quotes(statement: str, quote: str) -> bool:
+    # the whole quote, the quote with our context on one side, or one end of an elided quote
+    head = quote.split(" ... ")[0]
+    return (
+        statement == quote
+        or statement.startswith(quote + " ")
+        or statement.endswith(" " + quote)
+        or (statement.startswith("... ") and quote.endswith(" " + statement[4:]))
+        or (statement.startswith(head + " ... ") and head != quote)
+    )
+
+
+@pytest.mark.parametrize("role", ["alpha", "beta"])
+def test_statements_and_roles_are_the_catalogue_rows(role):
+    from biodyn.uncertainty.claims import check_claims
+
+    rows = _catalogue_checkable()
+    rep = check_claims(MODEL, role, n_draws=20)
+    seen = 0
+    for c in rep.claims:
+        if c.id not in rows:
+            continue
+        quote, applies = rows[c.id]
+        assert c.applies_to == applies, c.id
+        if quote is not None and not c.id.startswith("G-"):
+            assert _quotes(c.statement, quote), (c.id, c.statement, quote)
+            seen += 1
+    assert seen >= 20
