@@ -309,6 +309,30 @@ def test_monte_carlo_margins_from_a_hand_built_study(monkeypatch, role):
         assert got["R11-swapped"].margin == pytest.approx(np.log(cm / (1.02 * cpp)), rel=1e-12)
         assert got["R11-lag"].margin == pytest.approx(np.log(lm / (1.02 * lp)), rel=1e-12)
         assert {got[i].applies_to for i in ("R11-literal", "R11-swapped", "R11-lag")} == {"beta"}
+    # the readings' numbers by hand: SD means 0.2 and 0.5; all 6 cells: modulus 2.1 / 6 = 35.0 %,
+    # phase 2.15 / 6 = 35.8 %; the 3 lagging cells: modulus 1.1 / 3 = 36.7 %, phase 0.25 / 3 = 8.3 %
+    assert got["R9"].reading == (
+        "per location, the mean over 10-100 Hz of the SD of |T| over 7 draws (seed 3) below 0.52: "
+        "ankle 0.200, midfoot 0.500. margin: 0.52 - worst"
+    )
+    all_txt = "all 6 cells: modulus 35.0 %, phase 35.8 %. margin: log ratio"
+    lag_txt = "3 cells with nominal lag > 0.5 rad: modulus 36.7 %, phase 8.3 %. margin: log ratio"
+    est = "mean COV (SD/|mean|, phase relative to the nominal, biodyn.uncertainty.montecarlo)"
+    if role == "alpha":
+        assert got["R10"].reading == f"{est}, modulus > 1.02 x phase; {all_txt}"
+        assert got["R10-lag"].reading == (
+            f"as R10 on the cells where the phase is not near 0; {lag_txt}"
+        )
+    else:
+        assert got["R11-literal"].reading == (
+            f"labels as printed: phase COV > 1.02 x modulus COV; {all_txt}"
+        )
+        assert got["R11-swapped"].reading == (
+            f"'similar results' (labels swapped): modulus > 1.02 x phase; {all_txt}"
+        )
+        assert got["R11-lag"].reading == (
+            f"as R11-swapped on the cells where the phase is not near 0; {lag_txt}"
+        )
     # no cell lags more than 0.5 rad: the restricted statement is not checkable
     study.nominal_transmissibility = np.ones_like(study.nominal_transmissibility)
     got = _by_id(cp._monte_carlo(_set(role), role, 7, 3))

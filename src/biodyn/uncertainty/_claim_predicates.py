@@ -445,7 +445,7 @@ def _monte_carlo(s: _Set, role: str, n: int, seed: int) -> list[Claim]:
     sel = r_ph.mask
     cm, cp = float(mod.mean()), float(ph.mean())
     lm, lp = r_mod.mean, r_ph.mean
-    all_txt = f"all 25 cells: modulus {100 * cm:.1f} %, phase {100 * cp:.1f} %"
+    all_txt = f"all {mod.size} cells: modulus {100 * cm:.1f} %, phase {100 * cp:.1f} %"
     lag_txt = (
         f"{int(sel.sum())} cells with nominal lag > {LAG_THRESHOLD} rad: modulus {100 * lm:.1f} %, "
         f"phase {100 * lp:.1f} %"
