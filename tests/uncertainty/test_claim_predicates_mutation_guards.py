@@ -195,6 +195,12 @@ def test_cross_margins_are_log_ratios_beyond_1_001():
     assert got["R3'"].margin == pytest.approx(np.log(2.0) - np.log(1.001), rel=1e-12)
     assert got["R3"].margin == pytest.approx(-np.log(1.001), rel=1e-9)  # equal dampings
     assert {c.applies_to for c in got.values()} == {"alpha+beta"}
+    # the ratios printed are beta / alpha themselves: 1.5 and 1.0005 (1 to 3 digits)
+    assert got["R2"].reading == (
+        "every stiffness but k_h (higher in alpha by D11) higher in beta: k_a 1.5, k_b 1.5, k_c 1.5, "
+        "k_d 1.5, k_e 1.5, k_f 1.5, k_g 1 (beta / alpha). margin: smallest log ratio beyond 1.001"
+    )
+    assert got["R3"].reading.startswith("every damping but the heel pad's higher in beta: c_a 1, ")
 
 
 def _fake_mc(lag_rows, t_mod, t_ph):
@@ -398,15 +404,16 @@ def _catalogue_checkable() -> dict[str, tuple[str | None, str]]:
     return rows
 
 
-def _quotes(statement: str, quote: str) -> bool:
-    # the whole quote, the quote with our context on one side, or one end of an elided quote
+def _quotes(cid: str, statement: str, quote: str) -> bool:
+    # the whole quote, the quote with our context on one side, the end of an elided quote, or
+    # (D2-matters only: "idem" of D2 with its own second part) the head of an elided quote
     head = quote.split(" ... ")[0]
     return (
         statement == quote
         or statement.startswith(quote + " ")
         or statement.endswith(" " + quote)
         or (statement.startswith("... ") and quote.endswith(" " + statement[4:]))
-        or (statement.startswith(head + " ... ") and head != quote)
+        or (cid == "D2-matters" and statement.startswith(head + " ... ") and head != quote)
     )
 
 
@@ -423,7 +430,7 @@ def test_statements_and_roles_are_the_catalogue_rows(role):
         quote, applies = rows[c.id]
         assert c.applies_to == applies, c.id
         if quote is not None and not c.id.startswith("G-"):
-            assert _quotes(c.statement, quote), (c.id, c.statement, quote)
+            assert _quotes(c.id, c.statement, quote), (c.id, c.statement, quote)
             seen += 1
     assert seen >= 20
 
