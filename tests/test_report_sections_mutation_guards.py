@@ -14,6 +14,7 @@ import html
 import re
 from types import SimpleNamespace
 
+import matplotlib.patches
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
@@ -63,8 +64,13 @@ def test_table_formats_floats_to_four_digits_and_escapes_the_rest():
     assert t.startswith("<table><caption>cap &lt;1&gt;</caption><thead><tr>")
     assert "<th>a&lt;b</th><th>c</th>" in t
     assert _rows(t) == [["1.235", "x&amp;y"], ["2", "7"]]  # '%.4g'; an int is printed as is
-    assert t.endswith("</tbody></table>")
-    assert "<caption>" not in rs._table(["a"], [[1]])  # no caption: no empty caption element
+    assert t.endswith(
+        "<tbody><tr><td>1.235</td><td>x&amp;y</td></tr><tr><td>2</td><td>7</td></tr></tbody></table>"
+    )
+    # no caption: no empty caption element, nothing between <table> and <thead>
+    assert rs._table(["a"], [[1]]) == (
+        "<table><thead><tr><th>a</th></tr></thead><tbody><tr><td>1</td></tr></tbody></table>"
+    )
     assert rs._table(["a"], [[12345.678]]).count("<td>1.235e+04</td>") == 1
 
 
@@ -86,6 +92,24 @@ def test_figure_is_an_inline_png_and_closes_the_figure():
     fig2, _ = plt.subplots()
     assert rs._figure(fig2, "plain").count("<img ") == 1  # a bare Figure works too
     assert not plt.fignum_exists(fig2.number)
+
+
+def test_figure_is_90_dpi_cropped_to_its_content():
+    """A 4 x 3 in figure whose only content is a 1 x 1 in box, at 90 dpi: the PNG (IHDR
+    width/height) is 1.2 in x 90 dpi square, far from the whole 360 x 270 canvas (no
+    cropping) or the 120 pixels of 100 dpi."""
+    fig = plt.figure(figsize=(4, 3))
+    fig.patches.append(
+        matplotlib.patches.Rectangle((0.25, 1 / 3), 0.25, 1 / 3, transform=fig.transFigure)
+    )
+    keep = plt.figure()  # another figure, the current one: it must stay open
+    out = rs._figure(fig, "box")
+    assert plt.fignum_exists(keep.number) and not plt.fignum_exists(fig.number)
+    plt.close(keep)
+    png = base64.b64decode(re.search(r"base64,([^\"]+)\"", out).group(1))
+    w, h = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+    # 1 in plus savefig's default pad_inches 0.1 on each side, at 90 dpi: 108 (+- edge pixels)
+    assert abs(w - 108) <= 2 and abs(h - 108) <= 2
 
 
 # ----------------------------------------------------------------------- layer_finding
@@ -127,12 +151,7 @@ def test_responses_table_has_independent_peaks_and_the_difference(study, respons
             [pa[i], fa[i], pb[i], fb[i], pb[i] - pa[i]],
             rel=6e-4,  # 4 significant digits
         )
-
-
-def test_responses_findings_name_the_largest_difference(study, responses):
-    m, f = study.model, study.f
-    pa, _ = _peaks(m, f, "alpha")
-    pb, _ = _peaks(m, f, "beta")
+    # the findings, in this test: mutation testing ties a module fixture to its first user
     d = pb - pa
     j = int(np.argmax(np.abs(d)))
     assert np.sort(np.abs(d))[-1] > 1.2 * np.sort(np.abs(d))[-2]  # the largest is clear-cut
@@ -178,6 +197,7 @@ def test_layer_section_numbers_against_add_layer(study, layer):
         "(values from the report configuration).</p>"
     )
     assert "the model on the layer" in layer[2] and "with and without the layer" in layer[3]
+    assert "<caption>Peak transmissibility without and with the layer</caption>" in layer[4]
     assert _header(layer[4]) == ["set", "location", "peak |T| without", "with the layer",
                                  "change (%)"]  # fmt: skip
     m, f = study.model, study.f
