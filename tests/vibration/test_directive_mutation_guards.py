@@ -241,3 +241,14 @@ def test_axes_must_be_distinct_letters_with_z(fas7, axes):
     with pytest.raises(BiodynError, match="distinct letters among x, y, z and include z") as e:
         exposure_axes(fas7, [np.zeros((10, len(axes)))], FS, axes=axes)
     assert str(e.value).endswith(f"got {','.join(axes)}")
+
+
+def test_plot_draws_on_the_given_axes(tri):
+    import matplotlib.pyplot as plt
+
+    res, _amp, _freq = tri
+    fig, ax = plt.subplots()
+    h = res.plot(ax)
+    assert h.figure is fig and list(h.axes) == [ax]  # the vertical bar chart, on this ax
+    assert len(ax.patches) == 2 * len(res.vertical.locations)  # a_w and MTVV per location
+    plt.close("all")
