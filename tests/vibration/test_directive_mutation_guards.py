@@ -102,9 +102,11 @@ def fas7():
     return biodyn.models.fas7()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def tri(fas7):
-    # columns in the order z, y, x: each axis taken from its own column; 2 h of exposure
+    # columns in the order z, y, x: each axis taken from its own column; 2 h of exposure. Built
+    # in every test (not once per module): mutmut runs, for a mutant, only the tests that called
+    # the mutated function, and a module fixture's call counts for the first test only
     amp, freq = {"x": 0.2, "y": 0.8, "z": 0.4}, {"x": 2.0, "y": 4.0, "z": 8.0}
     x = _sines(("z", "y", "x"), amp, freq, 40.0)
     res = exposure_axes(fas7, np.array_split(x, 5), FS, axes=("z", "y", "x"), duration_h=2.0,
@@ -252,3 +254,82 @@ def test_plot_draws_on_the_given_axes(tri):
     assert h.figure is fig and list(h.axes) == [ax]  # the vertical bar chart, on this ax
     assert len(ax.patches) == 2 * len(res.vertical.locations)  # a_w and MTVV per location
     plt.close("all")
+
+
+def test_from_pandas_keeps_the_hand_arm_rule(fas7):
+    pytest.importorskip("pandas")
+    t = np.arange(40000) / 20000.0
+    x = np.column_stack([np.sin(2 * np.pi * 16 * t)] * 2)
+    res = exposure_axes(fas7, [x], 20000.0, axes=("x", "z"), weighting="Wh", params="beta")
+    assert res.weighting == "Wh" and res.vertical.weighting == "Wh"
+    df = res.to_pandas()
+    assert TriaxialExposure.from_pandas(df).hand_arm is True
+    df.attrs.pop("hand_arm")  # a table written before the rule was kept: whole-body
+    assert TriaxialExposure.from_pandas(df).hand_arm is False
+    df.attrs.pop("horizontal")
+    with pytest.raises(BiodynError) as e:
+        TriaxialExposure.from_pandas(df)
+    assert str(e.value) == "TriaxialExposure.from_pandas needs the table's attrs (horizontal)"
+
+
+def test_params_and_the_default_window_reach_the_vertical(fas7):
+    # x: a 4 Hz sine of amplitude 1 with a 1 s burst of amplitude 3 (whole periods); z a sine.
+    # MTVV with the default 1 s window is the burst's a_w, 3 |Wd(4)| / sqrt 2 (a 2 s window
+    # would give sqrt((9 + 1) / 2) |Wd(4)| / sqrt 2); the filter's settling inside the burst: 3 %
+    t = np.arange(int(12 * FS)) / FS
+    ampx = np.where((t >= 6.0) & (t < 7.0), 3.0, 1.0)
+    x = np.column_stack([ampx * np.sin(2 * np.pi * 4 * t), np.sin(2 * np.pi * 8 * t)])
+    res = exposure_axes(fas7, [x], FS, axes=("x", "z"), params="beta", source="r.csv")
+    mtvv = 3 * abs(frequency_weighting("Wd", 4.0)) / np.sqrt(2)
+    assert res.horizontal["x"]["mtvv_ms2"] == pytest.approx(mtvv, rel=0.03)
+    alpha = exposure_axes(fas7, [x], FS, axes=("x", "z"))
+    # beta's soft tissues differ from alpha's: the vertical at the feet differs
+    assert np.max(np.abs(res.vertical.rms_ms2[1:] / alpha.vertical.rms_ms2[1:] - 1)) > 0.01
+    assert res.params_label == "beta" and res.record_source == "r.csv"
+    assert alpha.record_source == ""
+
+
+def test_a_rate_the_horizontal_filter_cannot_meet_is_refused(fas7):
+    with pytest.raises(BiodynError, match="the Wd filter at 500 Hz deviates"):
+        exposure_axes(fas7, [np.zeros((1000, 2))], 500.0, axes=("x", "z"))
+
+
+def test_summary_lines_whole(tri):
+    res, _amp, _freq = tri
+    lines = res.summary().splitlines()
+    i = lines.index("horizontal axes are measured at the plate; the model is vertical")
+    assert (
+        lines[i - 3] == "" and lines[i + 1] == "Directive 2002/44/EC, whole-body (highest k a_w):"
+    )
+    assert (
+        lines[i + 2] == "location        a_v m/s2    A(8) m/s2  VDV m/s1.75  action  limit  basis"
+    )
+    d = res.to_dict()
+    for j, name in enumerate(res.vertical.locations):
+        loc = d["plate"] if j == 0 else d["locations"][name]
+        dv = loc["directive"]
+        act, lim = (
+            ("YES" if dv["exceeds_action"] else "no"),
+            ("YES" if dv["exceeds_limit"] else "no"),
+        )
+        assert lines[i + 3 + j] == (
+            f"{name:<14s} {loc['a_v_ms2']:9.4g} {dv['a8_ms2']:12.4g} {dv['vdv_ms175']:>12.4g} "
+            f"{act:>7s} {lim:>6s}  {dv['basis']}"
+        )
+    rows = res._summary_rows()
+    assert rows[: len(res.vertical._summary_rows())] == res.vertical._summary_rows()
+
+
+def test_summary_yes_and_no_by_the_verdict(fas7):
+    # a 8 Hz vertical sine of 2.5 m/s2 peak: a_w = |Wk(8)| 2.5 / sqrt 2 = 1.83 > 1.15 at the plate
+    t = np.arange(int(10 * FS)) / FS
+    x = np.column_stack([2.5 * np.sin(2 * np.pi * 8 * t)])
+    res = exposure_axes(fas7, [x], FS, axes=("z",), duration_h=8.0)
+    plate = [s for s in res.summary().splitlines() if s.startswith("plate ")][-1]
+    assert plate.split()[4:6] == ["YES", "YES"]
+    res = exposure_axes(fas7, [x / 100], FS, axes=("z",), duration_h=8.0)
+    plate = [s for s in res.summary().splitlines() if s.startswith("plate ")][-1]
+    assert plate.split()[4:6] == ["no", "no"]
+    lines = exposure_axes(fas7, [x], FS, axes=("z",)).summary().splitlines()
+    assert lines[-1] == "give --duration-h for the Directive's daily exposure and verdicts"
+    assert lines[-2] == "horizontal axes are measured at the plate; the model is vertical"
