@@ -333,3 +333,15 @@ def test_summary_yes_and_no_by_the_verdict(fas7):
     lines = exposure_axes(fas7, [x], FS, axes=("z",)).summary().splitlines()
     assert lines[-1] == "give --duration-h for the Directive's daily exposure and verdicts"
     assert lines[-2] == "horizontal axes are measured at the plate; the model is vertical"
+
+
+def test_the_window_reaches_the_vertical(fas7):
+    # z at the plate: an 8 Hz sine of amplitude 1 with a 1 s burst of amplitude 3 (whole
+    # periods). A 2 s window over the burst and 1 s around it: MTVV = sqrt((9 + 1) / 2) |Wk(8)|
+    # / sqrt 2 (the 1 s default would give 3 |Wk(8)| / sqrt 2); the filter's settling: 3 %
+    t = np.arange(int(12 * FS)) / FS
+    amp = np.where((t >= 6.0) & (t < 7.0), 3.0, 1.0)
+    x = np.column_stack([amp * np.sin(2 * np.pi * 8 * t)])
+    res = exposure_axes(fas7, [x], FS, axes=("z",), tau_s=2.0)
+    want = np.sqrt(5.0) * abs(frequency_weighting("Wk", 8.0)) / np.sqrt(2)
+    assert res.vertical.mtvv_ms2[0] == pytest.approx(want, rel=0.03)
