@@ -247,3 +247,52 @@ def test_plot_axes(two):
     )
     assert ax.get_lines()[1].get_xdata()[0] == 0.35  # the target's line
     plt.close("all")
+
+
+def test_summary_trade_off_table_line_by_line(two):
+    res = two
+    lines = res.summary().splitlines()
+    i = lines.index("trade-off (Pareto front of the grid; a_w m/s2 by Parseval):")
+    assert (
+        lines[i - 1] == ""
+        and lines[2] == "location        a_w without  a_w with  transmission factor"
+    )
+    assert lines[i + 1] == "K N/m       C N s/m   M kg   " + " ".join(
+        f"{n:>9s}" for n in res.locations
+    )
+    # every row of the front when it has fewer than 24 members (a step of size // 12 otherwise)
+    step = max(1, res.pareto.size // 12)
+    rows = res.pareto[::step]
+    assert len(lines) == i + 2 + rows.size
+    for line, j in zip(lines[i + 2 :], rows, strict=True):
+        r = res.grid[j]
+        assert line == f"{r[0]:<11.3g} {r[1]:<9.3g} {r[2]:<6.3g} " + " ".join(
+            f"{v:9.4f}" for v in r[3:]
+        )
+
+
+def test_met_without_a_layer_in_words(fas7, record):
+    res = design_layer(fas7, record, {"toes": 10.0}, grid=(2, 2, 2))
+    assert res.summary().splitlines()[1] == "every target is already met without a layer"
+    assert repr(res).startswith("<LayerDesign toes<=10: met without a layer, K nan N/m")
+
+
+def test_plot_one_target_against_the_highest_other_location(fas7, record):
+    import matplotlib.pyplot as plt
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    res = design_layer(fas7, record, {"toes": 0.01}, grid=(3, 2, 2))
+    (ax,) = res.plot().axes
+    assert tuple(ax.figure.get_size_inches()) == (6.0, 4.0)
+    assert isinstance(ax.figure.get_layout_engine(), ConstrainedLayoutEngine)
+    assert ax.get_ylabel() == "highest other location a_w (m/s$^2$)"
+    it = 3 + res.locations.index("toes")
+    others = [3 + j for j, n in enumerate(res.locations) if n != "toes"]
+    order = res.pareto[np.argsort(res.grid[res.pareto, it])]
+    line = ax.get_lines()[0]
+    np.testing.assert_array_equal(line.get_xdata(), res.grid[order, it])
+    np.testing.assert_array_equal(line.get_ydata(), res.grid[np.ix_(order, others)].max(axis=1))
+    np.testing.assert_array_equal(
+        ax.collections[0].get_offsets()[:, 1], res.grid[:, others].max(axis=1)
+    )
+    plt.close("all")
