@@ -15,37 +15,12 @@ import threading
 
 import numpy as np
 import pytest
+from tests.vibration.test_kernel_contract import one_mass as _one_mass  # the one-mass model
 
 from biodyn import kernels
 from biodyn.model import model_from_dict
 
 pytestmark = pytest.mark.skipif(not kernels.available(), reason="numba kernel unavailable")
-
-
-def _one_mass(element: str):
-    extra = {"ratio": "r"} if element == "standard_linear_solid" else {}
-    return model_from_dict(
-        {
-            "model": {"name": "one"},
-            "bodies": [
-                {"type": "base", "name": "plate", "coordinate": "y0"},
-                {"type": "point_mass", "name": "m", "coordinate": "y1", "mass": 2.0},
-            ],
-            "elements": [
-                {
-                    "type": element,
-                    "name": "e",
-                    "between": ["plate", "m"],
-                    "stiffness": "k",
-                    "damping": "c",
-                    "direction": "vertical",
-                    **extra,
-                }
-            ],
-            "parameters": {n: {"unit": "1", "lower": 1e-6, "upper": 1e9} for n in ("k", "c", "r")},
-            "outputs": [{"name": "top", "point": "m"}],
-        }
-    )
 
 
 def test_a_standard_linear_solid_has_no_dashpot_column_and_one_arm():
