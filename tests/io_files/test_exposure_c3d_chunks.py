@@ -120,11 +120,13 @@ def write_c3d(path, proc, floating, unsigned=False, raw=None, frames=FRAMES, tri
     head[18:20] = i2([SPF])
     head[20:24] = f4([250.0])
     if floating:
-        block = np.concatenate([points.reshape(FRAMES, -1), raw.reshape(FRAMES, -1)], axis=1)
+        block = np.concatenate(
+            [points.reshape(FRAMES, POINTS * 4), raw.reshape(FRAMES, 3 * SPF)], axis=1
+        )
         data = _f4(block, proc)
     else:
-        pts = np.round(points.reshape(FRAMES, -1)).astype(int)
-        block = np.concatenate([pts, raw.reshape(FRAMES, -1)], axis=1)
+        pts = np.round(points.reshape(FRAMES, POINTS * 4)).astype(int)
+        block = np.concatenate([pts, raw.reshape(FRAMES, 3 * SPF)], axis=1)
         data = _i2(block, proc, unsigned and not pts.min() < 0)
         if unsigned:  # points signed, analog unsigned: the same bits either way for the words
             data = _i2(np.where(block < 0, block + 65536, block), proc, True)
