@@ -591,18 +591,38 @@ def _kinematics_block(args: argparse.Namespace, analysis: Any, heights: Any) -> 
         analysis, heights, bodies=bodies, sigma_height_m=args.height_sigma_mm * 1e-3
     )
     block = rk.to_dict()
+    notes = []
     for i, k in zip(rk.strides, rk.fits, strict=True):
         for body, why in k.dropped.items():
             print(
                 f"biodyn: warning: --markers: stride {i + 1}: the {body} is not used ({why})",
                 file=sys.stderr,
             )
+        notes += _unfollowed(i, k.r2_heights)
+    for note in notes:
+        print(f"biodyn: warning: --markers: {note}", file=sys.stderr)
+    block["warnings"] = notes
     for i, why in rk.skipped.items():
         print(f"biodyn: warning: --markers: stride {i + 1} not fitted ({why})", file=sys.stderr)
     block["stride"] = "first"
     block["markers"] = str(args.grf if args.markers == "same" else args.markers)
     block["marker_set"] = args.marker_set
     return block
+
+
+def _unfollowed(stride: int, r2_heights: dict[str, float]) -> list[str]:
+    """The warning for a stride whose model heights miss a body's markers (R^2 below 0: worse
+    than the stride's mean height), which makes the joint fit no result."""
+    bad = {b: v for b, v in r2_heights.items() if not v >= 0}
+    if not bad:
+        return []
+    listing = ", ".join(f"{b} {v:.2f}" for b, v in bad.items())
+    return [
+        f"stride {stride + 1}: the model does not follow the markers (heights R^2 {listing}, "
+        "below 0), so its ranges are not a result; check that each plate's foot is the "
+        "markers' side (the file's events may name the wrong foot) and that the marker and "
+        "force files share one clock, or fit fewer bodies (--marker-bodies)"
+    ]
 
 
 def _kinematics_lines(block: dict[str, Any]) -> str:

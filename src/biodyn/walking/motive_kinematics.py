@@ -243,6 +243,7 @@ def fit_with_kinematics(
     bodies: Sequence[str] | None = None,
     sigma_force_n: float = SIGMA_FORCE_N,
     sigma_height_m: float = SIGMA_HEIGHT_M,
+    lead_foot: str = "right",
 ) -> KinematicFit:
     """Identify the motive forces of one stride from its ground force and the bodies' heights.
 
@@ -261,6 +262,12 @@ def fit_with_kinematics(
         estimated one.
     sigma_force_n, sigma_height_m : float
         The stated uncertainties that weigh the two blocks (module docstring).
+    lead_foot : {"right", "left"}
+        The real foot of the fit's T1 (the model's right foot):
+        :func:`~biodyn.walking.record_events.lead_foot` makes the foot that lands first T1, so
+        after a left lead the model's right thigh and leg are the subject's left ones, and
+        their heights are fitted so (the names reported stay the subject's).
+        :func:`record_kinematics` passes the analysis' own.
     """
     if fit.options.get("contact", "switched") != "switched":
         raise BiodynError(
@@ -278,6 +285,8 @@ def fit_with_kinematics(
             f"sigma_force_n and sigma_height_m must be positive; got {sigma_force_n}, "
             f"{sigma_height_m}"
         )
+    if lead_foot not in ("right", "left"):
+        raise BiodynError(f"lead_foot must be 'right' or 'left'; got {lead_foot!r}")
     per = fit.period_s
     use = list(heights.estimated) if bodies is None else _body_indices(bodies, heights)
     inside = (heights.t >= start) & (heights.t < start + per)
@@ -300,7 +309,8 @@ def fit_with_kinematics(
             "must share one clock)"
         )
     xf, tf, xa, ta = _force_rows(fit)
-    xk, tk = _height_rows(fit, heights.t[inside] - start, z, use)
+    model = [_SIDES.get(b, b) for b in use] if lead_foot == "left" else use
+    xk, tk = _height_rows(fit, heights.t[inside] - start, z, model)
     xk2, tk2 = xk.transpose(1, 0, 2).reshape(-1, xk.shape[2]), tk.T.reshape(-1)
     s = float(sigma_force_n / sigma_height_m * np.sqrt(tf.size / tk2.size))
     x = np.vstack([xf, xa, s * xk2])
@@ -338,6 +348,11 @@ def fit_with_kinematics(
         rules={k: v for k, v in heights.rules.items() if k in names},
         dropped=dropped,
     )
+
+
+#: The model's body on the other side (index in BODIES): after a left lead, the subject's left
+#: thigh and leg are the model's right (T1) ones, and the right ones its left.
+_SIDES = {3: 4, 4: 3, 5: 6, 6: 5}
 
 
 def _body_indices(bodies: Sequence[str], heights: BodyHeights) -> list[int]:
@@ -412,6 +427,7 @@ def record_kinematics(
     fits, wins = analysis.stride_fits, analysis.windows
     if not (0 <= stride < len(fits)) or len(wins) != len(fits):
         raise BiodynError(f"stride must be 0..{len(fits) - 1} of the analysis; got {stride}")
+    kwargs.setdefault("lead_foot", analysis.options.get("lead_foot", "right"))
     return fit_with_kinematics(fits[stride], heights, wins[stride].start, **kwargs)
 
 
@@ -515,6 +531,7 @@ def record_kinematics_all(analysis: Any, heights: BodyHeights, **kwargs: Any) ->
             f"the analysis keeps {len(wins)} stride windows for {len(fits)} stride fits: "
             "kinematics need each stride's heel strike"
         )
+    kwargs.setdefault("lead_foot", analysis.options.get("lead_foot", "right"))
     done, idx, starts, skipped = [], [], [], {}
     first_error: BiodynError | None = None
     for i, (fit, win) in enumerate(zip(fits, wins, strict=True)):
