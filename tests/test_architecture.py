@@ -51,6 +51,7 @@ LAYERS: dict[str, int] = {
     "report_exposure": 5,
     "demo": 5,
     "cli": 6,
+    "__main__": 7,
 }
 #: the two domains are siblings: neither imports the other
 SIBLINGS = {frozenset({"vibration", "walking"})}
