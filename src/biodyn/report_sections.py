@@ -17,6 +17,23 @@ import numpy as np
 
 __all__: list[str] = []
 
+#: the upper end of the apparent-mass panels (Hz): the paper fits the apparent mass between 2
+#: and 20 Hz on data measured over a 1-30 Hz sweep (Tarabini et al. 2013), its transmissibility
+#: between 10 and 100 Hz (a 10-200 Hz sweep); the report's frequency axes are logarithmic, so
+#: both bands get room on the report's default 1-200 Hz grid (the CLI's ``--log-frequency``)
+_AM_BAND_HZ = 30.0
+
+
+def _am_range(f: Any) -> tuple[float, float] | None:
+    """The apparent-mass panels' frequency range on the grid ``f``: from its lowest positive
+    frequency to ``_AM_BAND_HZ`` (or the grid's end if lower); None (the whole grid) when
+    the grid starts at or above that band."""
+    f = np.asarray(f, dtype=float)
+    lo = float(f[f > 0].min())
+    if lo >= _AM_BAND_HZ:
+        return None
+    return lo, min(float(f.max()), _AM_BAND_HZ)
+
 
 def _figure(fig: Any, alt: str) -> str:
     """A matplotlib figure (or a result's :class:`~biodyn.plots.handle.Plot`) as an inline PNG
@@ -62,10 +79,10 @@ def _responses_section(st: Any) -> list[str]:
     resp = frequency_response(model, f, dict(zip(names, sets, strict=True)) if len(sets) > 1
                               else sets[0])  # fmt: skip
     one = [(names[0], resp)] if len(sets) == 1 else resp.items()
-    fig = resp.plot(label=names[0]) if len(sets) == 1 else resp.plot()
-    body.append(
-        _figure(fig, f"{model.name} {', '.join(names)}: transmissibility and apparent mass")
-    )
+    axes = {"log_frequency": True, "am_frequency_range": _am_range(f)}
+    fig = resp.plot(label=names[0], **axes) if len(sets) == 1 else resp.plot(**axes)
+    body.append(_figure(fig, f"{model.name} {', '.join(names)}: transmissibility and apparent "
+                             "mass (log frequency axes)"))  # fmt: skip
     peaks = {n: r.peaks() for n, r in one}
     header = ["location"]
     for n in names:
@@ -119,7 +136,7 @@ def _layer_section(st: Any) -> list[str]:
         rows += [[s.set_name, loc, float(p0[i]), float(p1[i]), float(100 * (p1[i] / p0[i] - 1))]
                  for i, loc in enumerate(bare.locations)]  # fmt: skip
         findings.append(layer_finding(s.set_name, bare.locations, p0, p1))
-    fig = plot_with_and_without(pairs, model.name)
+    fig = plot_with_and_without(pairs, model.name, log_frequency=True)
     body.append(_figure(fig, f"{model.name}: transmissibility with and without the layer"))
     body.append(_table(["set", "location", "peak |T| without", "with the layer", "change (%)"],
                        rows, "Peak transmissibility without and with the layer"))  # fmt: skip

@@ -555,20 +555,29 @@ def plot_magnitudes(
 
 
 def plot_with_and_without(
-    pairs: Sequence[tuple[str, FrequencyResponse, FrequencyResponse]], model_name: str = ""
+    pairs: Sequence[tuple[str, FrequencyResponse, FrequencyResponse]],
+    model_name: str = "",
+    *,
+    log_frequency: bool = False,
 ) -> Any:
     """``|T|`` of each set without (solid) and with (dashed) a layer, one panel per set on a
-    shared y-axis, a location keeping its colour (``pairs``: ``(name, bare, on the layer)``).
+    shared y-axis, a location keeping its colour (``pairs``: ``(name, bare, on the layer)``);
+    ``log_frequency`` gives logarithmic frequency axes (0 Hz left out).
     Returns the Figure (constrained layout, the legend beside the last panel)."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(pairs), figsize=(6.5 * len(pairs), 3.8), sharey=True,
                              layout="constrained", squeeze=False)  # fmt: skip
     for ax, (name, bare, on) in zip(axes[0], pairs, strict=True):
+        b = bare.frequency_hz > 0 if log_frequency else slice(None)
+        o = on.frequency_hz > 0 if log_frequency else slice(None)
         for i, loc in enumerate(bare.locations):
-            ax.plot(bare.frequency_hz, np.abs(bare.transmissibility[:, i]), lw=1, color=f"C{i}",
-                    label=loc)  # fmt: skip
-            ax.plot(on.frequency_hz, np.abs(on.transmissibility[:, i]), "--", lw=1, color=f"C{i}")
+            ax.plot(bare.frequency_hz[b], np.abs(bare.transmissibility[b, i]), lw=1,
+                    color=f"C{i}", label=loc)  # fmt: skip
+            ax.plot(on.frequency_hz[o], np.abs(on.transmissibility[o, i]), "--", lw=1,
+                    color=f"C{i}")  # fmt: skip
+        if log_frequency:
+            ax.set_xscale("log")
         ax.set_xlabel("frequency (Hz)")
         ax.set_title(f"{model_name} {name}: without (solid) and with (dashed)", fontsize=9)
     axes[0, 0].set_ylabel("|transmissibility|")
