@@ -79,8 +79,8 @@ def _responses_section(st: Any) -> list[str]:
     resp = frequency_response(model, f, dict(zip(names, sets, strict=True)) if len(sets) > 1
                               else sets[0])  # fmt: skip
     one = [(names[0], resp)] if len(sets) == 1 else resp.items()
-    axes = {"log_frequency": True, "am_frequency_range": _am_range(f)}
-    fig = resp.plot(label=names[0], **axes) if len(sets) == 1 else resp.plot(**axes)
+    fig = resp.plot(label=names[0] if len(sets) == 1 else "", log_frequency=True,
+                    am_frequency_range=_am_range(f))  # fmt: skip
     body.append(_figure(fig, f"{model.name} {', '.join(names)}: transmissibility and apparent "
                              "mass (log frequency axes)"))  # fmt: skip
     peaks = {n: r.peaks() for n, r in one}
