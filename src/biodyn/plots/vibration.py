@@ -84,6 +84,8 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
     for name, (x0, x1) in mats.items():  # a mat on the plate: drawn just above it, centred
         draw[name] = np.array([(x0 + x1) / 2, max(draw[name][1], base_y + 0.012)])
 
+    ax.set_aspect("equal")  # before the labels are placed: their spacing is that of the drawing
+    mass_labels = []
     for b in model.bodies:
         if isinstance(b, Segment):
             p0, p1 = where(f"{b.name}@proximal"), where(f"{b.name}@distal")
@@ -108,13 +110,13 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
                 at = np.array([x1, at[1]])
             else:
                 ax.plot(*at, "s", ms=14, color="0.6", mec="k", zorder=3)
-            ax.annotate(
+            mass_labels.append(ax.annotate(
                 f"{b.name} {mass:.1f} kg",
                 at,
                 textcoords="offset points",
                 xytext=(12, -3),
                 fontsize=8,
-            )
+            ))  # fmt: skip
         elif isinstance(b, Slider):
             ax.plot(*draw[b.name], "o", ms=8, color="w", mec="k", zorder=4)
             ax.annotate(
@@ -126,10 +128,14 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
         [xmin - 0.02, xmax + 0.02], base_y - 0.008, base_y, color="0.85", hatch="///", lw=0
     )
     labels = _draw_elements(ax, model, where, mats, base_y)
-    _spread_labels(ax, labels, _LABEL_SPOTS)
     for o in model.outputs:
         ax.plot(*model.point(o.point).position, "x", color="tab:red", ms=7, mew=2, zorder=5)
-    ax.set_aspect("equal")
+    ax.apply_aspect()  # the axes' final box (equal aspect), so that label boxes are measured
+    movable = [*((t, _MASS_SPOTS) for t in mass_labels), *((t, _LABEL_SPOTS) for t in labels)]
+    # right to left: a label on the right keeps its first spot, its left neighbour makes way
+    # (walk7's legs side by side: the left leg's labels go left instead of onto the right's)
+    _spread_labels(ax, sorted(movable, key=lambda ts: -ts[0].xy[0]))
+    _hold_labels(ax)
     ax.set_xlabel("x (m, forward)")
     ax.set_ylabel("y (m)")
     set_name = getattr(params, "set_name", "") or (model.default_set if params is None else "")
@@ -154,10 +160,15 @@ def _draw_elements(
     for e in model.elements:
         ends = [where(r) for r in e.between]
         bases = [isinstance(model.body(r.partition("@")[0]), Base) for r in e.between]
-        if e.direction == "vertical":
+        names = [r.partition("@")[0] for r in e.between]
+        side_by_side = ends[0][0] != ends[1][0] and all(
+            isinstance(model.body(n), PointMass) and n not in mats for n in names
+        )
+        if e.direction == "vertical" and not side_by_side:
             # vertical elements are drawn straight up from the base (or a mat) to the upper
-            # point, or straight down from it
-            lower = bases[0] or e.between[0].partition("@")[0] in mats
+            # point, or straight down from it; between two point masses apart (walk7's hips
+            # to each leg) the line joins them, so that two such elements do not lie on one
+            lower = bases[0] or names[0] in mats
             x = ends[1][0] if lower else ends[0][0]
             ends = [
                 np.array([x, base_y if bases[0] else ends[0][1]]),
@@ -177,6 +188,9 @@ def _draw_elements(
     return labels
 
 
+#: where a point mass's label may go, beside its marker (offset points, alignment)
+_MASS_SPOTS = (((12, -3), "left"), ((-12, -3), "right"), ((12, 8), "left"), ((-12, 8), "right"))
+
 #: where an element's label may go, beside the middle of its line (offset points, alignment)
 _LABEL_SPOTS = (
     ((4, 0), "left"), ((-4, 0), "right"), ((4, 7), "left"), ((-4, 7), "right"),
@@ -185,18 +199,20 @@ _LABEL_SPOTS = (
 )  # fmt: skip
 
 
-def _spread_labels(ax: Any, movable: Sequence[Any], spots: Sequence[Any]) -> None:
-    """Move each label of ``movable`` to the first of ``spots`` (offset points, alignment)
-    where its box, 1.5 points wider on each side, overlaps no other text of ``ax`` (the labels
-    a mat brings close together: "e" under "rearfoot"); a label with no free spot keeps the
-    first. Needs the figure's renderer (any Agg canvas; elsewhere the labels stay put)."""
+def _spread_labels(ax: Any, movable: Sequence[tuple[Any, Sequence[Any]]]) -> None:
+    """Move each label of ``movable`` (``(label, spots)`` pairs, in order) to the first of its
+    spots (offset points, alignment) where its box, 1.5 points wider on each side, overlaps no
+    other text of ``ax`` (the labels a mat brings close together: "e" under "rearfoot"); a
+    label with no free spot keeps the first. Needs the figure's renderer (any Agg canvas;
+    elsewhere the labels stay put)."""
     try:
         renderer = ax.figure.canvas.get_renderer()
     except AttributeError:
         return
     pad = 1.5 * ax.figure.dpi / 72  # 1.5 points apart: not touching either
-    boxes = [t.get_window_extent(renderer).padded(pad) for t in ax.texts if t not in movable]
-    for t in movable:
+    moved = [t for t, _ in movable]
+    boxes = [t.get_window_extent(renderer).padded(pad) for t in ax.texts if t not in moved]
+    for t, spots in movable:
         for offset, ha in [*spots, spots[0]]:  # the last try: back to the first spot
             t.xyann = offset
             t.set_horizontalalignment(ha)
@@ -204,6 +220,26 @@ def _spread_labels(ax: Any, movable: Sequence[Any], spots: Sequence[Any]) -> Non
             if not any(box.overlaps(b) for b in boxes):
                 break
         boxes.append(box)
+
+
+def _hold_labels(ax: Any) -> None:
+    """Widen the x-limits so that every label lies inside the axes (a narrow drawing such as
+    walk7's, its labels beside the legs, would otherwise run onto the tick labels); the scale
+    is kept while the height bounds the equal-aspect box. Needs the figure's renderer."""
+    try:
+        renderer = ax.figure.canvas.get_renderer()
+    except AttributeError:
+        return
+    for _ in range(3):  # the box moves with the limits: measure again
+        x0, x1 = ax.get_xlim()
+        to_data = ax.transData.inverted()
+        xs = [to_data.transform(t.get_window_extent(renderer))[:, 0] for t in ax.texts]
+        lo, hi = min([x0, *(x[0] for x in xs)]), max([x1, *(x[1] for x in xs)])
+        if lo >= x0 and hi <= x1:
+            return
+        pad = 0.02 * (hi - lo)
+        ax.set_xlim(lo - pad if lo < x0 else x0, hi + pad if hi > x1 else x1)
+        ax.apply_aspect()
 
 
 def _mat_spans(model: Model, where: Callable[[str], np.ndarray]) -> dict[str, tuple[float, float]]:
