@@ -116,8 +116,12 @@ def _layer_section(st: Any) -> list[str]:
     side by side with the change, and what the layer does (computed findings)."""
     from biodyn.vibration.frequency import frequency_response
 
+    from biodyn.errors import BiodynError
+
     model, sets, f, layered = st.model, st.sets, st.f, st.layered
-    lk, lc, lm = st.cfg.layer or (0.0, 0.0, 0.0)
+    if st.cfg.layer is None or layered is None:  # build_report runs it only with a layer
+        raise BiodynError("no [layer] in the report configuration")
+    lk, lc, lm = st.cfg.layer
     body: list[str] = ["<h2>Layer comparison</h2>"]
     body.append(
         f"<p>Layer: stiffness {lk:g} N/m, damping {lc:g} N s/m, "
