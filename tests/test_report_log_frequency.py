@@ -81,13 +81,15 @@ def test_a_short_or_a_high_grid(monkeypatch):
     for a in _columns(fig)[1]:
         assert a.get_xlim() == pytest.approx((2.0, 20.0), rel=1e-12)
     plt.close(fig)
-    # starting above 30 Hz: no band to show, the apparent mass autoscaled like the others
-    cfg = ReportConfig(model="fas7", params=("beta",), frequency=(40.0, 200.0, 2.0))
-    (fig,), _ = _caught(monkeypatch, rs._responses_section, cfg)
-    for a in fig.axes:
-        lo, hi = a.get_xlim()
-        assert a.get_xscale() == "log" and lo <= 40.0 and hi >= 200.0
-    plt.close(fig)
+    # starting at or above 30 Hz: no band to show (not a 30-30 Hz panel), the apparent mass
+    # autoscaled like the others
+    for start in (30.0, 40.0):
+        cfg = ReportConfig(model="fas7", params=("beta",), frequency=(start, 200.0, 2.0))
+        (fig,), _ = _caught(monkeypatch, rs._responses_section, cfg)
+        for a in fig.axes:
+            lo, hi = a.get_xlim()
+            assert a.get_xscale() == "log" and lo <= start and hi >= 200.0
+        plt.close(fig)
 
 
 def test_the_layer_figure_is_on_log_axes_with_both_curves(monkeypatch):
