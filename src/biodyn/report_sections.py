@@ -114,9 +114,8 @@ def _responses_section(st: Any) -> list[str]:
 def _layer_section(st: Any) -> list[str]:
     """Transmissibility of every set with and without the layer on shared axes, the peaks
     side by side with the change, and what the layer does (computed findings)."""
-    from biodyn.vibration.frequency import frequency_response
-
     from biodyn.errors import BiodynError
+    from biodyn.vibration.frequency import frequency_response
 
     model, sets, f, layered = st.model, st.sets, st.f, st.layered
     if st.cfg.layer is None or layered is None:  # build_report runs it only with a layer
