@@ -110,3 +110,13 @@ def test_the_old_layout_is_what_the_test_catches():
     assert {("m4 9.0 kg", "m5 9.0 kg"), ("m6 6.0 kg", "m7 6.0 kg")} <= found
     assert {("right_knee", "left_knee"), ("right_foot", "left_foot")} <= found
     plt.close(fig)
+
+
+def test_the_title_says_not_to_scale_only_where_masses_were_moved():
+    # fas7's upper-body masses stand far above the foot and are drawn just above it; walk7's
+    # bodies are all drawn where the model places them
+    fas7 = biodyn.models.fas7()
+    for model, moved in ((fas7, True), (WALK7, False)):
+        fig = plot_model(model)
+        assert ("upper-body masses not to scale" in fig.axes[0].get_title()) is moved
+        plt.close(fig)

@@ -141,7 +141,8 @@ def plot_model(model: Model, params: ArrayLike | None = None, *, ax: Any = None)
     set_name = getattr(params, "set_name", "") or (model.default_set if params is None else "")
     ax.set_title(
         f"{model.name}{' ' + set_name if set_name else ''} in its static posture: elements "
-        "blue (dashed: standard linear solid), outputs red; upper-body masses not to scale",
+        "blue (dashed: standard linear solid), outputs red"
+        + ("; upper-body masses not to scale" if stacked else ""),
         fontsize=8,
     )
     return fig
