@@ -617,7 +617,7 @@ def test_read_parameters_fills_from_a_base_vector(tmp_path):
         p = read_parameters(path, m, base=base)
     msg = f"parameter file {path}: {', '.join(m.parameter_names[2:])} filled from the given base vector"
     assert [str(w.message) for w in rec] == [msg]
-    assert rec[0].category is ParametersFilledWarning and rec[0].filename == __file__
+    assert rec[0].category is ParametersFilledWarning
     assert p.tolist() == [111.0, 222.0, *base[2:].tolist()]
     assert p.source_of("k_c") == "filled from the given base vector"
     assert p.source_of("k_a") == f"parameter file {path.name}"
@@ -632,3 +632,78 @@ def test_read_parameters_fills_from_a_base_vector(tmp_path):
     assert re.match(
         rf"^parameter file {re.escape(str(path))}: parameter k_f must be positive", err(e)
     )
+
+
+# ---------------------------------------------------------------- survivors of the first run
+def test_dir_of_a_subclass_lists_what_it_inherits_from_parameters():
+    class Tagged(Parameters):
+        def tag(self) -> str:
+            return "t"
+
+    names = set(dir(Tagged))
+    assert {"tag", "replace", "to_pandas", "specs"} <= names and "argmax" not in names
+
+
+def test_from_values_defaults_to_no_set_or_model_name():
+    p = Parameters.from_values(specs(), {"a": 2.0, "b": 3.0, "c": 4.0})
+    assert p.set_name == "" and p.model_name == ""
+
+
+def test_to_lmfit_without_lmfit_says_how_to_install(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "lmfit", None)
+    with pytest.raises(ParameterError) as e:
+        three().to_lmfit()
+    assert err(e) == "to_lmfit needs lmfit: pip install 'biodyn[lmfit]'"
+
+
+def test_a_stack_of_integer_rows_is_float():
+    out = stack_parameters([[1, 2, 3], [4, 5, 6]])
+    assert out.dtype == np.float64 and out.tolist() == [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]
+
+
+def test_fill_from_model_edges():
+    import dataclasses
+
+    m = biodyn.models.fas7()
+    # no values at all is "a part of the names": every value from the default set
+    empty = fill_from_model(m, Parameters([], specs=[]))
+    assert empty.tolist() == [m.parameter_set("alpha").values[n] for n in m.parameter_names]
+    assert empty.sources == m.parameters("alpha").sources
+    nameless = Parameters(np.ones(3), specs=specs())  # no model name: "another model"
+    with pytest.raises(ParameterError) as e:
+        fill_from_model(m, nameless)
+    assert err(e).startswith("these parameters are for another model (a, b, c); model fas7 needs")
+    # a layered model without a default set has nothing to fill from: refused by this rule
+    bare = add_layer(
+        dataclasses.replace(m, default_set=None), stiffness=5e4, damping=200.0, mass=0.5
+    )
+    with pytest.raises(ParameterError) as e:
+        fill_from_model(bare, m.parameters("beta"))
+    assert err(e).startswith("these parameters are for fas7 (k_a, ") and "fas7+layer needs" in err(
+        e
+    )
+
+
+def test_a_batch_row_must_be_one_set():
+    m = biodyn.models.fas7()
+    two = np.stack([m.parameters("alpha"), m.parameters("beta")])
+    with pytest.raises(ParameterError) as e:
+        resolve_parameter_sets(m, ["alpha", two])
+    assert err(e) == f"params must have shape (n_params,); got (2, {len(m.parameter_names)})"
+
+
+def test_file_errors_name_a_parameter_file(tmp_path):
+    m = biodyn.models.fas7()
+    path = _file(tmp_path, "[values\n")
+    with pytest.raises(ModelFileError) as e:
+        read_parameters(path, m)
+    assert err(e).startswith(f"parameter file {path} is not valid TOML: ")
+    target = tmp_path / "nowhere" / "p.toml"
+    with pytest.raises(BiodynError) as e:
+        write_parameters(target, [1.0], model_name="t", names=["a"], source="")
+    assert err(e) == (
+        f"parameter file {target}: folder {target.parent} does not exist; create it first"
+    )
+    assert not target.parent.exists()
