@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
+import io
 import json
 import sys
 
@@ -365,7 +367,13 @@ def test_motive_dataset_reshapes_per_mass():
     assert ds["sample_time"].values.tolist() == [0.05, 0.15]
     assert ds["sample_channel"].values.tolist() == ["left", "right"]
     assert ds["sample_stride"].values.tolist() == [1, 2] and ds["sample_stride"].dtype == np.int64
-    assert ds["sample"].values.tolist() == [0, 1]
+    assert ds["sample"].values.tolist() == [0, 1] and "sample" in ds.coords
+    assert ds["sample"].attrs == {"units": ""} and set(ds.dims) == {"time", "mass", "sample"}
+    for name, unit in [
+        ("measured_ground_force", "N"), ("fitted_ground_force", "N"), ("sample_time", "s"),
+        ("sample_channel", ""), ("sample_stride", ""),
+    ]:  # fmt: skip
+        assert ds[name].dims == ("sample",) and ds[name].attrs["units"] == unit
     assert ds["sample_time"].attrs == {
         "units": "s", "long_name": "time since heel strike, modulo the period",
     }  # fmt: skip
@@ -396,30 +404,33 @@ def test_exposure_dataset_with_and_without_histories():
         "units": "m/s^2", "long_name": "Wk-weighted acceleration",
     }  # fmt: skip
     assert ds["time"].values.tolist() == [0.0, 0.01, 0.02] and ds["time"].attrs == {"units": "s"}
+    assert ds["time"].dims == ("time",) and set(ds.dims) == {"time", "location"}
     bare = exposure_dataset(Exposure(np.zeros((0, 2))))
     assert "weighted_acceleration" not in bare and "time" not in bare.coords
 
 
 class History:
-    time_s = (0.0, 0.5)
+    time_s = (0, 1)  # integers: the float conversion is visible
     acceleration_ms2 = ((1, 2), (3, 4))
     locations = ("plate", "toes")
     model_name = "fas7"
-    fs_hz = np.int64(2)
+    fs_hz = np.int64(1)
 
 
 def test_history_frame_and_dataset():
     df = history_frame(History())
     assert list(df.columns) == ["time_s", "plate_ms2", "toes_ms2"]
     assert df["toes_ms2"].tolist() == [2.0, 4.0] and df["time_s"].dtype == np.float64
+    assert df["time_s"].tolist() == [0.0, 1.0]
     assert df["plate_ms2"].dtype == np.float64
-    assert df.attrs == {"model_name": "fas7", "fs_hz": 2.0} and type(df.attrs["fs_hz"]) is float
+    assert df.attrs == {"model_name": "fas7", "fs_hz": 1.0} and type(df.attrs["fs_hz"]) is float
     ds = history_dataset(History())
     assert ds["acceleration"].dims == ("time", "location")
     assert ds["acceleration"].sel(location="toes").values.tolist() == [2, 4]
     assert ds["acceleration"].attrs == {"units": "m/s^2"} and ds["time"].attrs == {"units": "s"}
     assert ds["time"].dtype == np.float64 and ds["location"].values.tolist() == ["plate", "toes"]
-    assert ds.attrs == {"biodyn_result": "History", "model_name": "fas7", "fs_hz": 2.0}
+    assert ds["time"].values.tolist() == [0.0, 1.0]
+    assert ds.attrs == {"biodyn_result": "History", "model_name": "fas7", "fs_hz": 1.0}
     assert type(ds.attrs["fs_hz"]) is float
 
 
@@ -502,19 +513,28 @@ def test_to_netcdf_of_a_result_reads_back_its_dataset(tmp_path):
 
 # ---------------------------------------------------------------- CSV with attrs
 def test_csv_attrs_line_and_exact_rows(tmp_path):
-    df = pd.DataFrame({"x": [0.1 + 0.2, np.nan, 1 / 3], "s": ["", "a,b", "c"]})
+    df = pd.DataFrame(
+        {"x": [0.1 + 0.2, np.nan, 1 / 3, 0.1, 1e-20], "s": ["", "a,b", "c", "d\r\ne", "f"]}
+    )
     df.attrs = {"t": (1, 2), "a": np.array([1.5]), "g": np.float64(2.5), "z": {3}, "nan": np.nan}
     p = to_csv(df, tmp_path / "r.csv")
     assert p == tmp_path / "r.csv"
-    lines = p.read_text(encoding="utf-8").splitlines()
+    with open(p, encoding="utf-8", newline="") as fh:
+        first, rest = fh.read().split("\n", 1)
+    lines = [first]
     assert lines[0].startswith(ATTRS_PREFIX) and ATTRS_PREFIX == "# biodyn-attrs: "
     assert lines[0] == ATTRS_PREFIX + '{"t": [1, 2], "a": [1.5], "g": 2.5, "z": [3], "nan": NaN}'
-    rows = list(csv.reader(lines[1:]))
+    rows = list(csv.reader(io.StringIO(rest, newline="")))
+    assert rows[4][1] == "d\r\ne"
     assert rows[0] == ["x", "s"] and rows[2] == ["NaN", "a,b"] and rows[1][1] == ""
     assert float(rows[1][0]) == 0.1 + 0.2 and rows[1][0] == "%.17g" % (0.1 + 0.2)
+    # 17 significant digits even where a shorter repr exists, exponent as %g writes it
+    assert rows[4][0] == "0.10000000000000001" and rows[5][0] == f"{1e-20:.17g}"
+    assert rows[5][0].endswith("e-21")
     back = read_csv(p)
     assert back["x"].tolist()[0] == 0.1 + 0.2 and back["x"].tolist()[2] == 1 / 3
-    assert np.isnan(back["x"][1]) and back["s"].tolist() == ["", "a,b", "c"]
+    assert np.isnan(back["x"][1]) and back["s"].tolist() == ["", "a,b", "c", "d\r\ne", "f"]
+    assert back["x"].tolist()[3:] == [0.1, 1e-20]
     assert back.attrs["t"] == [1, 2] and back.attrs["g"] == 2.5 and np.isnan(back.attrs["nan"])
     assert back.attrs["z"] == [3] and back.attrs["a"] == [1.5]
     assert json.loads(lines[0][len(ATTRS_PREFIX) :])["t"] == [1, 2]
@@ -572,3 +592,96 @@ def test_axes_or_new():
     other = axes_or_new(None, figsize=(3, 2))
     assert tuple(other.figure.get_size_inches()) == (3.0, 2.0)
     plt.close("all")
+
+
+# ---------------------------------------------------------------- survivors of the first run
+def test_missing_pandas_says_how_to_install(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(BiodynError) as e:
+        require_pandas()
+    assert str(e.value) == (
+        "to_pandas needs pandas: pip install 'biodyn[pandas]' (or pip install pandas)"
+    )
+
+
+@pytest.mark.parametrize("dtype", ["Int64", "Int32"])
+def test_nullable_integers_become_floats_on_one_index(dtype):
+    # on one index xarray would keep pandas' nullable integers, which netCDF cannot hold
+    df = pd.DataFrame({"location": ["toes", "heel"], "n": pd.array([3, None], dtype=dtype)})
+    ds = table_dataset("T", df, ["location"])
+    assert ds["n"].dtype == np.float64 and ds["n"].sel(location="toes").item() == 3.0
+    assert np.isnan(ds["n"].sel(location="heel").item())
+
+
+def test_netcdf_and_csv_write_errors_name_the_file_kind(tmp_path):
+    where = tmp_path / "nowhere"
+    with pytest.raises(BiodynError) as e:
+        write_netcdf(dataset("K", {}, {}), where / "a.nc")
+    assert (
+        str(e.value)
+        == f"netCDF file {where / 'a.nc'}: folder {where} does not exist; create it first"
+    )
+    with pytest.raises(BiodynError) as e:
+        to_csv(pd.DataFrame({"x": [1.0]}), where / "a.csv")
+    assert str(e.value) == (
+        f"result table {where / 'a.csv'}: folder {where} does not exist; create it first"
+    )
+    assert not where.exists()
+
+
+def test_equality_of_mixed_and_nested_fields():
+    @dataclasses.dataclass(eq=False)
+    class Holder(DataMixin):
+        x: object
+
+    @dataclasses.dataclass
+    class Part:  # a plain dataclass holding an array: its own == would be ambiguous
+        a: np.ndarray
+
+    def eq(x, y):
+        return Holder(x) == Holder(y)
+
+    assert eq(Part(np.array([1.0, 2.0])), Part(np.array([1.0, 2.0])))
+    assert not eq(Part(np.array([1.0, 2.0])), Part(np.array([1.0, 3.0])))
+    assert eq(float("2.5"), float("2.5")) and eq("a" * 3, "aa" + "a") and eq(1, 1.0)
+    assert not eq(("a", "b"), "ab")  # a tuple is not a string with the same items
+    assert not eq({"a": 1}, 1) and not eq(1, {"a": 1})
+    assert eq(Part, Part)  # a dataclass *type* as a value: compared as an object
+
+
+def test_equality_ignores_cached_values_outside_the_fields():
+    @dataclasses.dataclass(eq=False)
+    class Cached(DataMixin):
+        x: float
+
+        @functools.cached_property
+        def doubled(self) -> float:
+            return 2 * self.x
+
+    a, b = Cached(1.5), Cached(1.5)
+    assert a.doubled == 3.0  # now cached in a's __dict__ only
+    assert a == b
+
+
+class NoNames(BatchMixin):
+    """A batch without a ``set_names`` attribute at all."""
+
+    def __init__(self, n):
+        self.n = n
+
+    def _n_sets(self):
+        return self.n
+
+    def _take(self, index):
+        return self._taken_names(index)
+
+
+def test_batch_names_without_the_attribute_and_empty_selections():
+    assert NoNames(2)._batch_names() == ("0", "1") and NoNames(2)["1"] == ((), "1")
+    r = toy()
+    empty = r[[]]
+    assert len(empty) == 0 and empty.set_names == () and empty.values.shape == (0, 2)
+    assert r[["a"]].label == "" and r[["a"]].set_names == ("a",)
+    with pytest.raises(BiodynError) as e:
+        toy(21)["zz"]
+    assert str(e.value).endswith("known: " + ", ".join("abcdefghijklmnopqrst") + " ...")
