@@ -221,6 +221,9 @@ def test_values_equal_rules():
     df2.attrs["k"] = np.array([1.0, 2.0])
     assert not eq(df1, df2)
     assert not eq(df1, pd.DataFrame({"a": [1.0, 2.0]}))
+    # a table on one side only (an optional table left None): unequal (it raised ValueError)
+    for other in (None, 1.0, {"a": [1.0, np.nan]}):
+        assert not eq(df1, other) and not eq(other, df1)
 
     class Plain:
         def __init__(self, v):

@@ -538,8 +538,9 @@ def _values_equal(a: Any, b: Any) -> bool:
         return bool(np.array_equal(a_, b_))
     if isinstance(a, tuple | list) and isinstance(b, tuple | list):
         return len(a) == len(b) and all(_values_equal(x, y) for x, y in zip(a, b, strict=True))
-    if type(a).__name__ == "DataFrame" and type(b).__name__ == "DataFrame":
-        return bool(a.equals(b)) and _values_equal(dict(a.attrs), dict(b.attrs))
+    a_df, b_df = type(a).__name__ == "DataFrame", type(b).__name__ == "DataFrame"
+    if a_df or b_df:  # a table against anything else (None...) is unequal, not an error
+        return a_df and b_df and bool(a.equals(b)) and _values_equal(dict(a.attrs), dict(b.attrs))
     if isinstance(a, dict) and isinstance(b, dict):
         return a.keys() == b.keys() and all(_values_equal(a[k], b[k]) for k in a)
     if isinstance(a, float) and isinstance(b, float) and np.isnan(a) and np.isnan(b):
