@@ -57,6 +57,8 @@ which starts from the sets of issue 18's second review (``PREVIOUS``). ``--write
 sets into ``src/biodyn/model/builtin/fas7.toml`` (between the PARAMETER_SETS markers); without
 it they are printed. ``--split-table`` prints how the shipped sets' peaks move with the m_b share.
 The older paths (COBYLA, ``--random``, ``--local``) are seeded by ``--seed``.
+``--alpha-only --project N`` moves the shipped alpha only, against the shipped beta, and prints
+it: the trade-off candidates of docs/models/fas7_claims.md ("Conflicts and trade-offs").
 """
 
 from __future__ import annotations
@@ -939,6 +941,21 @@ def project_joint(joint: Joint, x0: np.ndarray, steps: int) -> np.ndarray:
     return np.concatenate([xb, xa])
 
 
+def alpha_candidate(model: biodyn.Model, steps: int) -> np.ndarray:
+    """``--alpha-only``: the shipped alpha projected (:func:`project`) against the shipped beta,
+    which stays as it is, keeping the constraints not ``--drop``-ped: a trade-off candidate of
+    the catalogue (docs/models/fas7_claims.md, "Conflicts and trade-offs"), not a shipped set."""
+    joint = Joint(model)
+    x0 = shipped_start(joint, model)
+    joint.alpha.beta_p = model.parameters("beta")
+    joint.alpha.split = float(x0[joint.nb - 1])
+    xa = project(joint.alpha, x0[joint.nb :], steps, PROJECT_CLEAR, default=PROJECT_DEFAULT)
+    names, g = _kept_rows(joint.alpha, xa[None])
+    bad = [(n, float(v[0])) for n, v in zip(names, g, strict=True) if v[0] < 0]
+    print("VIOLATED: " + ", ".join(f"{n} ({v:.3g})" for n, v in bad), file=sys.stderr)
+    return joint.alpha.full(xa)[0]
+
+
 def local_joint(joint: Joint, x0: np.ndarray, iters: int, seed: int) -> np.ndarray:
     """:func:`local_search` on beta, then on alpha against that beta."""
     xb = local_search(joint.beta, x0[: joint.nb], iters, seed)
@@ -1040,6 +1057,12 @@ def main() -> None:
         "--c-joint", default="tarsometatarsal", help="reading of element c (biodyn.models.fas7)"
     )
     ap.add_argument(
+        "--alpha-only",
+        action="store_true",
+        help="with --project N: move alpha only, against the shipped beta, and print it (the "
+        "trade-off candidates of docs/models/fas7_claims.md; never written)",
+    )
+    ap.add_argument(
         "--split-table",
         action="store_true",
         help="print how the shipped sets' peaks move with the m_b share",
@@ -1051,6 +1074,10 @@ def main() -> None:
     model = biodyn.models.fas7(c_joint=args.c_joint)
     if args.split_table:
         print(split_table(model))
+        return
+    if args.alpha_only:
+        note = "trade-off candidate (tune_fas7_sets.py --alpha-only); not shipped"
+        print(fmt_set(model, "alpha", alpha_candidate(model, args.project), note))
         return
     joint = Joint(model)
     if args.from_previous:

@@ -474,3 +474,25 @@ def test_goggins_reading_with_an_out_of_band_peak_on_the_documented_grid(monkeyp
         f"the band, |T| > 1, and no out-of-band local max above 0.9 x it (largest out-of-band "
         f"local max {ho:.3g} at {GRID[io]:.1f} Hz). margin: smallest of the log clearances"
     )
+
+
+def test_R9_averages_10_to_100_Hz_only_on_a_finer_grid(monkeypatch):
+    # a study on a grid past 100 Hz (9.5, 10, 55, 100, 100.5 Hz): the two ends are left out
+    f = np.array([9.5, 10.0, 55.0, 100.0, 100.5])
+    sd = np.array([[5.0, 0.1, 0.2, 0.3, 5.0], [5.0, 0.2, 0.3, 0.4, 5.0]]).T
+    nominal = np.exp(-1j * np.outer(np.linspace(0.1, 2.0, 5), [1.0, 1.0]))
+    tab = SimpleNamespace(
+        t_frequency_hz=f[1:4], t_modulus=np.full((2, 3), 0.2), t_phase=np.full((2, 3), 0.1)
+    )
+    study = SimpleNamespace(
+        frequency_hz=f,
+        locations=("ankle", "toes"),
+        t_spread=SimpleNamespace(modulus_sd=sd),
+        cov={"sd_over_mean": tab},
+        nominal_transmissibility=nominal,
+    )
+    monkeypatch.setattr(cp, "monte_carlo", lambda m, p, n, sd, seed: study)
+    monkeypatch.setattr(cp, "MonteCarloResult", SimpleNamespace)
+    got = _by_id(cp._monte_carlo(_set(), "beta", 5, 1))["R9"]
+    assert got.margin == pytest.approx(0.52 - 0.3, rel=1e-12)  # toes: (0.2 + 0.3 + 0.4) / 3
+    assert "ankle 0.200, toes 0.300. margin" in got.reading

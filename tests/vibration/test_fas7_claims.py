@@ -46,8 +46,9 @@ _D4B = (
 _CROSS = (
     "(issue 18, second review) with both upper bodies damped like a standing body (U1), beta's "
     "ankle peak is the foot with m_b on its stiffer soles and ligaments, and alpha's Goggins bands "
-    "need its own foot: holding alpha's ligaments below beta's (candidate a5 of the catalogue's "
-    "trade-off table) moves alpha's midfoot peak out of its band (tuner margin -0.33), so alpha's "
+    "need its own foot: moving alpha's ligaments towards beta's (the orderings candidate of the "
+    "catalogue's trade-off table) moves alpha's midfoot peak out of its band (G-midfoot -0.018) "
+    "with k_c, c_c still 3.4 x beta's, so alpha's "
     "k_b, k_c, c_b, c_c, c_d stay above beta's and k_d equals it (measured: R2 -1.60, R3 and D9 -1.67)"
 )
 _R3E = (
