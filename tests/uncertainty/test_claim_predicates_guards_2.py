@@ -496,3 +496,59 @@ def test_R9_averages_10_to_100_Hz_only_on_a_finer_grid(monkeypatch):
     got = _by_id(cp._monte_carlo(_set(), "beta", 5, 1))["R9"]
     assert got.margin == pytest.approx(0.52 - 0.3, rel=1e-12)  # toes: (0.2 + 0.3 + 0.4) / 3
     assert "ankle 0.200, toes 0.300. margin" in got.reading
+
+
+def test_R8_modulus_upper_bound_and_D12_alpha_term_decide_when_nearest():
+    class Peak:
+        def __init__(self, f, a):
+            self.peak = (f, a)
+
+        def am_peak(self):
+            return self.peak
+
+    # modulus 2.45 under 2.5: log(2.5 / 2.45) is the smallest clearance of R8
+    (r8,) = cp._apparent_mass(Peak(5.0, 2.45), "beta")
+    assert r8.margin == pytest.approx(np.log(2.5 / 2.45), rel=1e-12)
+    # alpha's peak at 0.95 Hz: log(1 / 0.95) is below beta's clearances at 5.5 Hz
+    a, b = _set("alpha"), _set("beta")
+    got = _by_id(cp._cross(_PeakSet(a, (0.95, 1.0)), _PeakSet(b, (5.5, 2.0))))
+    assert got["D12"].margin == pytest.approx(np.log(1 / 0.95), rel=1e-12)
+
+
+def test_D16_rms_over_10_100_and_2_20_Hz_from_hand_made_responses(monkeypatch):
+    # the substituted set differs from beta by 1 at 10 and 100 Hz (|T| midfoot) and at 2 and
+    # 20 Hz (|AM|) only: dm = sqrt(2 / 91), da = sqrt(2 / 19); dm decides the margin
+    a, b = _set("alpha"), _set("beta")
+
+    def fr(m, f, p):
+        f = np.asarray(f, dtype=float)
+        sub = not np.array_equal(p, b.p)
+        t = 1.0 + sub * np.isin(f, (10.0, 100.0))
+        am = 1.0 + sub * np.isin(f, (2.0, 20.0))
+
+        def location(name):
+            assert name == "midfoot"
+            return t
+
+        return SimpleNamespace(location=location, apparent_mass=am)
+
+    monkeypatch.setattr(cp, "frequency_response", fr)
+    got = _by_id(cp._cross(_PeakSet(a, (0.8, 1.0)), _PeakSet(b, (5.0, 2.0))))["D16"]
+    dm, da = np.sqrt(2 / 91), np.sqrt(2 / 19)
+    assert got.margin == pytest.approx(min(np.log(dm / 0.05), np.log(da / 0.01)), rel=1e-12)
+    assert got.margin == pytest.approx(np.log(dm / 0.05), rel=1e-12)
+    assert f"|T| by {dm:.3g} rms (>= 0.05) and |AM| by {da:.3g} rms" in got.reading
+
+
+def test_D11_reads_the_lowest_mode_of_the_given_alpha():
+    # an alpha that is not the model's default set: its own lowest mode (eigh) decides
+    a0 = _set("alpha")
+    a = _set("alpha", k_h=a0["k_h"] * 0.05, k_a=a0["k_a"] * 3.0)
+    b = _set("alpha", k_h=a["k_h"] * 1e-4, k_c=a["k_c"] * 2, k_g=a["k_g"] * 2)  # D16 finite
+    rel = _lowest_mode_relative_motion(a.p)
+    assert rel != pytest.approx(_lowest_mode_relative_motion(a0.p), rel=1e-3)
+    got = _by_id(cp._cross(_PeakSet(a, (0.8, 1.0)), _PeakSet(b, (5.0, 2.0))))["D11"]
+    assert got.margin == pytest.approx(
+        min(np.log(1e4) - np.log(1.001), np.log(0.1 / rel)), rel=1e-6
+    )
+    assert f"(relative motion {rel:.3g} < 0.1)" in got.reading
