@@ -552,3 +552,25 @@ def test_D11_reads_the_lowest_mode_of_the_given_alpha():
         min(np.log(1e4) - np.log(1.001), np.log(0.1 / rel)), rel=1e-6
     )
     assert f"(relative motion {rel:.3g} < 0.1)" in got.reading
+
+
+def test_goggins_small_out_of_band_peak_and_the_set_passed(monkeypatch):
+    # an out-of-band local maximum of 0.5 (below 1) is still the one reported; the response is
+    # asked of the set checked, at the three band locations
+    seen = []
+
+    def curve(f):
+        return 3.0 / (1 + ((f - 25.0) / 0.5) ** 2) + 0.5 / (1 + ((f - 150.0) / 5.0) ** 2)
+
+    def fr(m, f, p, locations=()):
+        seen.append((m, p, locations))
+        return _fake_response(curve)(m, f, p, locations)
+
+    monkeypatch.setattr(cp, "frequency_response", fr)
+    s = _set("alpha", k_a=300.0)
+    got = _by_id(cp._goggins(s, "both"))["G-ankle"]
+    assert len(seen) == 1 and seen[0][0] is MODEL and seen[0][1] is s.p
+    assert seen[0][2] == ("ankle", "midfoot", "toes")
+    io = int(np.argmin(np.abs(GRID - 150.0)))
+    ho = curve(GRID)[io]
+    assert f"(largest out-of-band local max {ho:.3g} at {GRID[io]:.1f} Hz)" in got.reading
