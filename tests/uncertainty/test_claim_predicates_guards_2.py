@@ -577,6 +577,6 @@ def test_goggins_small_out_of_band_peak_and_the_set_passed(monkeypatch):
 
 
 def test_C1_k_lower_bound_decides_when_nearest():
-    # k_e 6e3 N/m, 20 % above the soles' lower bound 5e3 (the paper's k_e 9.6 kN/m range)
+    # k_e 6e3 N/m, 20 % above the soles' cited lower bound of 5e3 N/m; every other k far inside
     s = _set(k_b=2e6, k_c=3e6, k_d=np.sqrt(1.026e5 * 3.047e5), k_e=6e3, k_f=5e4, k_g=6e4)
     assert _by_id(cp._ranges(s))["C1-k"].margin == pytest.approx(np.log(1.2), rel=1e-12)
