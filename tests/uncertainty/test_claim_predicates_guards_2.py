@@ -580,3 +580,42 @@ def test_C1_k_lower_bound_decides_when_nearest():
     # k_e 6e3 N/m, 20 % above the soles' cited lower bound of 5e3 N/m; every other k far inside
     s = _set(k_b=2e6, k_c=3e6, k_d=np.sqrt(1.026e5 * 3.047e5), k_e=6e3, k_f=5e4, k_g=6e4)
     assert _by_id(cp._ranges(s))["C1-k"].margin == pytest.approx(np.log(1.2), rel=1e-12)
+
+
+def test_D8_includes_2_Hz():
+    # a stiff leg spring on alpha puts the heel pad's smallest share at 2 Hz, the window's start
+    s = _set("alpha", k_a=1e6)
+    share = _sole_share(s.p)
+    assert int(np.argmin(share)) == 0
+    got = _by_id(cp._elements(s, "alpha"))["D8"]
+    assert got.margin == pytest.approx(share.min() - 0.5, abs=1e-9)
+
+
+def test_D8_statement_is_the_catalogue_row():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "models" / "fas7_claims.md").read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| D8 |"))
+    cell = row.split(" | ")[1]  # "quote" (source)
+    got = _by_id(cp._elements(_set(), "beta"))["D8"]
+    assert got.statement == cell.replace('"', "")
+
+
+def test_M2_static_mass_of_the_set_itself():
+    # 1 kg more on m_c: the static mass is the sum of the masses, 35.05 + 1 kg
+    s = _set("beta", m_c=_set("beta")["m_c"] + 1.0)
+    got = _by_id(cp._elements(s, "beta"))["M2"]
+    assert got.margin == pytest.approx(2e-4 - 1.0, abs=1e-3)
+    assert "static mass of the model 36.05" in got.reading
+
+
+def test_D11_on_an_alpha_whose_lowest_mode_is_the_foot():
+    # a stiff leg spring: alpha's lowest mode is a foot rotation in which y_C is not the
+    # largest coordinate; the relative motion of m_b, m_c (eigh, scale-free) still decides
+    a = _set("alpha", k_a=1e6)
+    b = _set("alpha", k_h=a["k_h"] * 1e-4, k_c=a["k_c"] * 2, k_g=a["k_g"] * 2)
+    rel = _lowest_mode_relative_motion(a.p)
+    assert 0.1 < rel < 1.0
+    got = _by_id(cp._cross(_PeakSet(a, (0.8, 1.0)), _PeakSet(b, (5.0, 2.0))))["D11"]
+    assert got.margin == pytest.approx(np.log(0.1 / rel), rel=1e-6)
+    assert got.holds is False
