@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from tests.vibration import test_layer_design
 
-import biodyn
 from biodyn.errors import BiodynError
 from biodyn.model import add_layer
-from biodyn.vibration.exposure import AccelerationRecord, example_record, exposure
+from biodyn.vibration.exposure import AccelerationRecord, exposure
 from biodyn.vibration.frequency import frequency_response
 from biodyn.vibration.layer_design import (
     DEFAULT_BOUNDS,
@@ -20,17 +20,10 @@ from biodyn.vibration.layer_design import (
 )
 from biodyn.vibration.weighting import frequency_weighting
 
+# the model and the record: test_layer_design's fixtures (shared, not copied)
+fas7, record = test_layer_design.fas7, test_layer_design.record
+
 SMALL = (3, 2, 2)
-
-
-@pytest.fixture(scope="module")
-def fas7():
-    return biodyn.models.fas7()
-
-
-@pytest.fixture(scope="module")
-def record():
-    return example_record()
 
 
 def _rms_by_inverse_fft(model, rec, p, weighting):

@@ -1,0 +1,149 @@
+"""Guards of vibration/layer_design.py for the survivors of its first mutation run (docs/testing.md,
+"m19-directive"): the one-sided spectrum's edge bins, a non-default parameter set and weighting
+reaching every a_w, a target met exactly, and the reason naming the worse of two targets.
+
+Independent sources: closed forms of records made of single DFT bins (a cosine at bin 1, the
+alternating Nyquist sequence, a mean), whose r.m.s. through ``T`` is ``sqrt(sum |T(f)|^2 A^2 / 2)``
+(``A^2`` for the Nyquist bin and the mean) with ``T`` from one-frequency ``frequency_response``
+calls; the weighting's own ratio ``|W_d(f)| / |W_k(f)|`` on a pure sine; ``exposure()`` of the
+set asked for.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import biodyn
+from biodyn.model import add_layer
+from biodyn.vibration.exposure import AccelerationRecord, exposure
+from biodyn.vibration.frequency import frequency_response
+from biodyn.vibration.layer_design import design_layer, weighted_rms_spectral
+from biodyn.vibration.weighting import frequency_weighting
+
+SMALL = (3, 2, 2)
+
+
+def _abs_t(model, f, p):
+    """|T| at the frequencies ``f`` for one set, one call per frequency (not a batch)."""
+    return np.array(
+        [np.abs(np.asarray(frequency_response(model, np.array([x]), p).transmissibility))[0]
+         for x in f]
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("n", [64, 65])
+def test_edge_bins_by_their_closed_form(n):
+    """A mean, a cosine at bin 1 and (even n) the alternating Nyquist sequence: the unweighted
+    r.m.s. through T is sqrt(m^2 + |T(f1)|^2 a^2 / 2 + |T(fN)|^2 b^2). The grid's ends are the
+    first and last bins, so T is exact there (the interpolation weight is 0 or 1)."""
+    fas7 = biodyn.models.fas7()
+    p = fas7.parameters("beta")
+    fs = 64.0
+    t = np.arange(n) / fs
+    f1 = fs / n
+    m, a, b = 0.3, 1.0, 0.8
+    x = m + a * np.cos(2 * np.pi * f1 * t)
+    if n % 2 == 0:
+        x = x + b * (-1.0) ** np.arange(n)
+    got = weighted_rms_spectral(fas7, AccelerationRecord.from_array(x, fs), p, "none")[0]
+    t1 = _abs_t(fas7, [f1], p)[0]
+    want2 = m**2 + t1**2 * a**2 / 2
+    if n % 2 == 0:
+        want2 = want2 + _abs_t(fas7, [fs / 2], p)[0] ** 2 * b**2
+    np.testing.assert_allclose(got, np.sqrt(want2), rtol=1e-9)
+
+
+def test_a_bin_inside_the_grid_is_interpolated_within_its_bound():
+    """A cosine at bin 7 of 64: |T|^2 interpolated in log f between grid points 1.3 % apart at
+    most (600 log-spaced over 1-32 Hz: 0.6 % steps): |T|^2 of fas7 changes by less than 1 % over
+    such a step below its resonances (the second route, one frequency: exact)."""
+    fas7 = biodyn.models.fas7()
+    p = fas7.parameters("alpha")
+    fs, n = 64.0, 64
+    t = np.arange(n) / fs
+    x = np.cos(2 * np.pi * 7.0 * t)
+    got = weighted_rms_spectral(fas7, AccelerationRecord.from_array(x, fs), p, "none")[0]
+    np.testing.assert_allclose(got, _abs_t(fas7, [7.0], p)[0] / np.sqrt(2), rtol=1e-3)
+
+
+def _sine(f0, amp, fs=1000.0, cycles=64, source="sine record"):
+    n = round(cycles * fs / f0)
+    t = np.arange(n) / fs
+    return AccelerationRecord(t, amp * np.sin(2 * np.pi * f0 * t), fs, source)
+
+
+def test_the_set_and_the_weighting_asked_for_reach_every_a_w():
+    """design_layer(params="beta", weighting="Wd") on a 16 Hz sine: every candidate's a_w is
+    |T W_d| A / sqrt 2 of that candidate with beta (not alpha, the default; not W_k: the ratio
+    to the W_k design is |W_d(16)| / |W_k(16)| on every row), the values without and with the
+    layer those of exposure() with beta and W_d, and the result says W_d and the record."""
+    fas7 = biodyn.models.fas7()
+    rec = _sine(16.0, 1.0, source="my sine")
+    beta = fas7.parameters("beta")
+    res = design_layer(fas7, rec, {"toes": 0.02}, "beta", weighting="Wd", grid=SMALL)
+    wk = design_layer(fas7, rec, {"toes": 0.02}, "beta", grid=SMALL)
+    ratio = abs(frequency_weighting("Wd", np.array([16.0]))[0]) / abs(
+        frequency_weighting("Wk", np.array([16.0]))[0]
+    )
+    assert abs(ratio - 1) > 0.3  # the weightings differ at 16 Hz
+    np.testing.assert_allclose(res.grid[:, 3:] / wk.grid[:, 3:], ratio, rtol=1e-9)
+    i = 5
+    k, c, m = res.grid[i, :3]
+    lm = add_layer(fas7, stiffness=k, damping=c, mass=m)
+    wd16 = abs(frequency_weighting("Wd", np.array([16.0]))[0])
+    want = wd16 * _abs_t(lm, [16.0], np.concatenate([beta, [k, c]]))[0] / np.sqrt(2)
+    np.testing.assert_allclose(res.grid[i, 3:], want, rtol=2e-3)  # the |T|^2 grid's interpolation
+    np.testing.assert_allclose(
+        res.rms_without_ms2, exposure(fas7, rec, beta, weighting="Wd").rms_ms2[1:], rtol=1e-12
+    )
+    assert not res.met_without_layer
+    lm = add_layer(fas7, stiffness=res.stiffness_n_m, damping=res.damping_ns_m, mass=res.mass_kg)
+    p = np.concatenate([beta, [res.stiffness_n_m, res.damping_ns_m]])
+    np.testing.assert_allclose(
+        res.rms_with_ms2, exposure(lm, rec, p, weighting="Wd").rms_ms2[1:], rtol=1e-12
+    )
+    assert res.weighting == "Wd" and res.record_source == "my sine"
+    assert res.to_dict()["weighting"] == "Wd" and res.to_dict()["record"] == "my sine"
+
+
+def test_a_target_met_exactly_is_met():
+    """A target equal to the lowest toes a_w of the grid: that candidate's margin is exactly 1
+    (x / x), the Directive-style "<=" of the targets: met, by that candidate."""
+    fas7 = biodyn.models.fas7()
+    rec = _sine(16.0, 1.0)
+    first = design_layer(fas7, rec, {"toes": 10.0}, grid=SMALL)
+    col = 3 + first.locations.index("toes")
+    i = int(np.argmin(first.grid[:, col]))
+    target = float(first.grid[i, col])
+    assert target < first.rms_without_ms2[first.locations.index("toes")]  # a layer is needed
+    res = design_layer(fas7, rec, {"toes": target}, grid=SMALL)
+    assert res.met and not res.met_without_layer and res.reason == ""
+    assert (res.stiffness_n_m, res.damping_ns_m, res.mass_kg) == tuple(first.grid[i, :3])
+    # just below it: not met, the same candidate the nearest
+    res = design_layer(fas7, rec, {"toes": target * (1 - 1e-9)}, grid=SMALL)
+    assert not res.met and (res.stiffness_n_m, res.damping_ns_m) == tuple(first.grid[i, :2])
+
+
+def test_the_reason_names_the_worse_of_two_targets():
+    """Two targets no layer meets: the reason names the target the best candidate misses most
+    (the smallest target / value), with that target's value and the candidate's a_w there."""
+    fas7 = biodyn.models.fas7()
+    rec = _sine(16.0, 1.0)
+    res = design_layer(fas7, rec, {"toes": 0.05, "midfoot": 0.01}, grid=SMALL)
+    cols = [3 + res.locations.index("toes"), 3 + res.locations.index("midfoot")]
+    ratio = np.array([0.05, 0.01]) / res.grid[:, cols]
+    best = int(np.argmax(ratio.min(axis=1)))
+    worse = int(np.argmin(ratio[best]))
+    name, target = (("toes", 0.05), ("midfoot", 0.01))[worse]
+    value = res.grid[best, cols[worse]]
+    assert not res.met
+    assert res.reason == (
+        "no passive layer in K 10000-1e+07 N/m, C 10-5000 N s/m, M 0.05-5 kg brings "
+        f"{name} to {target:g} m/s2; the best reaches {value:.4g} m/s2 "
+        f"({1 / ratio[best].min():.2f}x the target): the record's weighted content below the "
+        "layer's resonance passes unattenuated"
+    )
+    # and the other order of the targets names the same location
+    res2 = design_layer(fas7, rec, {"midfoot": 0.01, "toes": 0.05}, grid=SMALL)
+    assert res2.reason == res.reason
