@@ -139,7 +139,11 @@ def test_whole_body_verdicts_at_the_directive_values():
         ["beta", "layer", "rearfoot", "z (k=1)", "0.1", "9.101", "yes", "no"],
         ["beta", "layer", "toes", "z (k=1)", "0.2", "21.01", "yes", "yes"],
     ]
-    assert "the basis is that axis (k = 1)" in parts[2] and "--axes x,y,z" in parts[2]
+    assert parts[2] == (
+        '<p class="note">The record is one axis, vertical: the basis is that axis (k = 1); the '
+        "Directive takes the highest of 1.4 A_x(8), 1.4 A_y(8) and A_z(8), so horizontal "
+        "vibration not in this record could raise it (biodyn exposure --axes x,y,z).</p>"
+    )
     assert _findings(parts) == [
         "above the action value: alpha (no layer) rearfoot, alpha (no layer) toes, "
         "beta (layer) plate, beta (layer) rearfoot, beta (layer) toes"
@@ -305,6 +309,14 @@ def test_extras_choose_their_parts():
     both = [*bare, ("s", "layer", fas7, p, _res(rms=[1.0, 1.0, 1.0]))]
     heads = [x for x in rx.exposure_extras(_st(), rec2, "Wk", None, both) if x.startswith("<h3>")]
     assert heads == ["<h3>Footwear transmission factors</h3>"]
+    # all three, in this order, each with the section's weighting
+    parts = rx.exposure_extras(_st({"n": 2}), rec, "Wd", 8.0, [*both[:1], (*both[1][:4], r)])
+    heads = [x for x in parts if x.startswith("<h3>")]
+    assert heads == ["<h3>Directive 2002/44/EC verdicts</h3>", "<h3>Exposure with uncertainty</h3>",
+                     "<h3>Footwear transmission factors</h3>"]  # fmt: skip
+    assert [c for c, _, _ in _tables(parts)][-1].startswith(
+        "a_w with the layer over a_w without, Wd-weighted, on sine test record"
+    )
     # n without a duration (refused by check_exposure_config first): not a silent 0 h answer
     with pytest.raises(BiodynError, match="duration_h must be a positive number of hours"):
         rx.exposure_extras(_st({"n": 2}), rec, "Wk", None, bare)
@@ -349,11 +361,11 @@ def test_transmission_least_and_most_are_found_anywhere():
     """The least and the most passing locations by value, not by position."""
     locs = ("plate", "rearfoot", "midfoot", "toes")
     results = [("s", "no layer", None, None, _res(rms=[1, 1, 1, 1], locations=locs)),
-               ("s", "layer", None, None, _res(rms=[5, 1.5, 0.25, 2], locations=locs))]  # fmt: skip
+               ("s", "layer", None, None, _res(rms=[5, 2, 0.25, 1.5], locations=locs))]  # fmt: skip
     f = _findings(rx._transmission("Wk", SimpleNamespace(source="r"), results))
     assert f == ["the layer raises a_w at 2 of 3 locations for s",
                  "for s the layer passes 0.25 of the Wk-weighted a_w at the midfoot (least) and "
-                 "2 at the toes (most)"]  # fmt: skip
+                 "2 at the rearfoot (most)"]  # fmt: skip
 
 
 @pytest.mark.parametrize(
