@@ -313,4 +313,10 @@ def _uncertainty_table(u: dict[str, Any]) -> str:
             + f"{d['median']:.4g} [{d['p05']:.4g}-{d['p95']:.4g}]".ljust(26)
             + f"{v['p_exceeds_action']:8.3f} {v['p_exceeds_limit']:8.3f}"
         )
+    nom = ", ".join(f"{k} {x:.4g}" for k, x in u["nominal_a8_ms2"].items())
+    lines.append(
+        f"A(8) of the draws by Parseval (the record taken as periodic; the nominal set so: {nom}); "
+        "the A(8) above starts the foot at rest: on a short record they differ by the start-up "
+        "transient (docs/exposure.md)"
+    )
     return "\n".join(lines)

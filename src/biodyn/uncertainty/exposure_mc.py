@@ -36,9 +36,16 @@ from biodyn.vibration.directive import WHOLE_BODY
 from biodyn.vibration.exposure_stream import vdv_draws
 from biodyn.vibration.layer_design import weighted_rms_spectral
 
-__all__ = ["FitCovariance", "exposure_uncertainty", "fit_draws"]
+__all__ = ["A8_ROUTE", "FitCovariance", "exposure_uncertainty", "fit_draws"]
 
 FloatArray = NDArray[np.float64]
+
+#: how the draws' A(8) is computed, said in the result (``"a8_route"``) next to ``exposure()``'s
+A8_ROUTE = (
+    "Parseval: the record taken as one period of a periodic vibration (exposure() starts the "
+    "foot at rest; on a short record the two differ by the start-up transient, see "
+    "docs/exposure.md; nominal_a8_ms2 is the nominal set by this route)"
+)
 
 
 class FitCovariance:
@@ -192,7 +199,11 @@ def exposure_uncertainty(
     -------
     dict
         ``{"n", "sd", "seed", "duration_h", "weighting", "draws", "locations": {name: {"a8_ms2": {"median", "p05",
-        "p95"}, "vdv_exposure_ms175": {...}, "p_exceeds_action", "p_exceeds_limit"}}}``; with
+        "p95"}, "vdv_exposure_ms175": {...}, "p_exceeds_action", "p_exceeds_limit"}}, "nominal_a8_ms2":
+        {name: A(8)}, "a8_route"}``: ``nominal_a8_ms2`` is the nominal set's A(8) by the draws'
+        route (Parseval, the record taken as periodic), which differs from :func:`biodyn.vibration.
+        exposure.exposure`'s (the foot started at rest) by the start-up transient, at most
+        ``max|W| sqrt(x0' Q x0 / N)`` (docs/exposure.md); with
         ``vdv=False`` the VDV is left out and the probabilities use A(8) alone. ``draws`` says
         how they were drawn (``"relative normal"``, or ``"fit covariance (FILE)"`` with ``sd``
         None and ``"from_fit"`` naming the parameters drawn and held).
@@ -202,8 +213,10 @@ def exposure_uncertainty(
     if fit is not None:
         fc = FitCovariance.of(fit)
         draws = fit_draws(model, fc, n, seed)
+        nominal = fc.nominal(model)
     else:
         draws = draw_parameters(model, params, n, sd, seed)
+        nominal = model._as_params(params)
     aw = np.concatenate(
         [
             weighted_rms_spectral(model, record, draws[i : i + 200], weighting)
@@ -219,9 +232,14 @@ def exposure_uncertainty(
         step = 1 << 16
         chunks = (a[i : i + step] for i in range(0, a.size, step))
         vd = vdv_draws(model, chunks, record.fs_hz, draws, weighting=weighting) * scale
+    # the nominal set by the draws' own route: exposure() starts the foot at rest, this takes the
+    # record as one period; on a short record the two differ by the start-up transient
+    a8_nom = weighted_rms_spectral(model, record, nominal, weighting)[0] * np.sqrt(duration_h / 8.0)
     out: dict[str, Any] = {"n": int(n), "sd": None if fit is not None else float(sd),
                            "seed": seed, "duration_h": duration_h, "weighting": weighting,
-                           "draws": "relative normal", "locations": {}}  # fmt: skip
+                           "draws": "relative normal", "locations": {},
+                           "nominal_a8_ms2": dict(zip(names, map(float, a8_nom), strict=True)),
+                           "a8_route": A8_ROUTE}  # fmt: skip
     if fit is not None:
         out["draws"] = f"fit covariance ({fc.source})" if fc.source else "fit covariance"
         out["from_fit"] = {"drawn": list(fc.names), "held": list(fc.held)}
