@@ -25,7 +25,7 @@ import scipy.linalg
 import biodyn
 from biodyn.io.acceleration import AccelerationRecord
 from biodyn.model.base_excited import relative_system
-from biodyn.uncertainty.exposure_mc import A8_ROUTE, exposure_uncertainty
+from biodyn.uncertainty.exposure_mc import A8_ROUTE, VDV_ROUTE, exposure_uncertainty
 from biodyn.vibration.exposure import exposure, synthetic_plate_record
 from biodyn.vibration.weighting import frequency_weighting
 
@@ -121,7 +121,8 @@ def test_the_cli_says_which_route_and_prints_the_nominal_by_it(capsys):
     assert (
         main(["exposure", "fas7", "--duration-h", "8", "--n", "3", "--sd", "0", "--seed", "1"]) == 0
     )
-    last = capsys.readouterr().out.rstrip().splitlines()[-1]
+    *_, last, vdv_line = capsys.readouterr().out.rstrip().splitlines()
+    assert vdv_line == "VDV of the draws by the causal weighting filter, as --method filter"
     fas7 = biodyn.models.fas7()
     u = exposure_uncertainty(fas7, example_record(), None, n=3, sd=0.0, seed=1, duration_h=8.0)
     nom = ", ".join(f"{k} {u['locations'][k]['a8_ms2']['median']:.4g}" for k in fas7.output_names)
@@ -133,5 +134,17 @@ def test_the_cli_says_which_route_and_prints_the_nominal_by_it(capsys):
     args = ["exposure", "fas7", "--duration-h", "8", "--n", "3", "--sd", "0", "--json"]
     assert main(args) == 0
     got = json.loads(capsys.readouterr().out)["uncertainty"]
-    assert got["a8_route"] == A8_ROUTE
+    assert got["a8_route"] == A8_ROUTE and got["vdv_route"] == VDV_ROUTE
     assert got["nominal_a8_ms2"] == pytest.approx(u["nominal_a8_ms2"], rel=1e-12)
+
+
+def test_zero_spread_vdv_is_the_filter_routes():
+    """The draws' VDV is the causal filter's from rest: at zero spread exposure(method="filter")'s
+    to rounding (the default method="fft" differs by its periodic weighting: 1-2 % on 10 s)."""
+    fas7 = biodyn.models.fas7()
+    rec = synthetic_plate_record(duration_s=3.0, seed=5)
+    u = exposure_uncertainty(fas7, rec, "beta", n=2, sd=0.0, seed=1, duration_h=4.0)
+    e = exposure(fas7, rec, "beta", duration_h=4.0, method="filter").vdv_exposure_ms175[1:]
+    got = [u["locations"][n]["vdv_exposure_ms175"]["median"] for n in fas7.output_names]
+    np.testing.assert_allclose(got, e, rtol=1e-9)
+    assert "vdv_route" not in exposure_uncertainty(fas7, rec, "beta", n=2, sd=0.0, vdv=False)

@@ -319,4 +319,6 @@ def _uncertainty_table(u: dict[str, Any]) -> str:
         "the A(8) above starts the foot at rest: on a short record they differ by the start-up "
         "transient (docs/exposure.md)"
     )
+    if "vdv_route" in u:
+        lines.append("VDV of the draws by the causal weighting filter, as --method filter")
     return "\n".join(lines)

@@ -36,7 +36,7 @@ from biodyn.vibration.directive import WHOLE_BODY
 from biodyn.vibration.exposure_stream import vdv_draws
 from biodyn.vibration.layer_design import weighted_rms_spectral
 
-__all__ = ["A8_ROUTE", "FitCovariance", "exposure_uncertainty", "fit_draws"]
+__all__ = ["A8_ROUTE", "VDV_ROUTE", "FitCovariance", "exposure_uncertainty", "fit_draws"]
 
 FloatArray = NDArray[np.float64]
 
@@ -45,6 +45,11 @@ A8_ROUTE = (
     "Parseval: the record taken as one period of a periodic vibration (exposure() starts the "
     "foot at rest; on a short record the two differ by the start-up transient, see "
     "docs/exposure.md; nominal_a8_ms2 is the nominal set by this route)"
+)
+#: how the draws' VDV is computed (``"vdv_route"``): not exposure()'s default FFT weighting
+VDV_ROUTE = (
+    "the causal weighting filter from rest, as exposure(method='filter') (equal to it at zero "
+    "spread; exposure()'s default method='fft' weights the record as periodic)"
 )
 
 
@@ -200,10 +205,11 @@ def exposure_uncertainty(
     dict
         ``{"n", "sd", "seed", "duration_h", "weighting", "draws", "locations": {name: {"a8_ms2": {"median", "p05",
         "p95"}, "vdv_exposure_ms175": {...}, "p_exceeds_action", "p_exceeds_limit"}}, "nominal_a8_ms2":
-        {name: A(8)}, "a8_route"}``: ``nominal_a8_ms2`` is the nominal set's A(8) by the draws'
+        {name: A(8)}, "a8_route", "vdv_route"}``: ``nominal_a8_ms2`` is the nominal set's A(8) by the draws'
         route (Parseval, the record taken as periodic), which differs from :func:`biodyn.vibration.
         exposure.exposure`'s (the foot started at rest) by the start-up transient, at most
-        ``max|W| sqrt(x0' Q x0 / N)`` (docs/exposure.md); with
+        ``max|W| sqrt(x0' Q x0 / N)`` (docs/exposure.md); the VDV is that of the causal filter
+        (``exposure(..., method="filter")``'s at zero spread); with
         ``vdv=False`` the VDV is left out and the probabilities use A(8) alone. ``draws`` says
         how they were drawn (``"relative normal"``, or ``"fit covariance (FILE)"`` with ``sd``
         None and ``"from_fit"`` naming the parameters drawn and held).
@@ -240,6 +246,8 @@ def exposure_uncertainty(
                            "draws": "relative normal", "locations": {},
                            "nominal_a8_ms2": dict(zip(names, map(float, a8_nom), strict=True)),
                            "a8_route": A8_ROUTE}  # fmt: skip
+    if vd is not None:
+        out["vdv_route"] = VDV_ROUTE
     if fit is not None:
         out["draws"] = f"fit covariance ({fc.source})" if fc.source else "fit covariance"
         out["from_fit"] = {"drawn": list(fc.names), "held": list(fc.held)}
