@@ -225,6 +225,12 @@ def test_uncertainty_at_zero_spread_is_the_sines_closed_form():
         assert float(r[9]) == (1.0 if a > 0.5 or v > 9.1 else 0.0)
         assert float(r[10]) == (1.0 if a > 1.15 or v > 21 else 0.0)
     assert {r[9] for r in rows} == {"1", "0"}
+    assert parts[2] == (
+        "<p class=\"note\">The draws' A(8) is by Parseval's theorem, the record taken as one period "
+        "of a periodic vibration; the A(8) of the tables above starts the foot at rest. On a short "
+        "record the two differ by the foot's start-up transient (falling as 1 / record length; "
+        "see docs/exposure.md). The draws' VDV is the causal weighting filter's from rest.</p>"
+    )
 
 
 def test_uncertainty_uses_the_configured_draws_seed_weighting_and_duration():

@@ -162,6 +162,10 @@ def _uncertainty(
             f"({how}, seed {st.cfg.seed}), {dur:g} h a day; P: share of draws above the "
             "Directive's whole-body value (A(8) or VDV)",
         ),
+        "<p class=\"note\">The draws' A(8) is by Parseval's theorem, the record taken as one period "
+        "of a periodic vibration; the A(8) of the tables above starts the foot at rest. On a short "
+        "record the two differ by the foot's start-up transient (falling as 1 / record length; "
+        "see docs/exposure.md). The draws' VDV is the causal weighting filter's from rest.</p>",
     ]
 
 
