@@ -147,3 +147,65 @@ def test_the_reason_names_the_worse_of_two_targets():
     # and the other order of the targets names the same location
     res2 = design_layer(fas7, rec, {"midfoot": 0.01, "toes": 0.05}, grid=SMALL)
     assert res2.reason == res.reason
+
+
+def _hand_made(n_front, n_rows=40):
+    """A LayerDesign built by hand (no search): n_rows candidates, the first n_front the front."""
+    from biodyn.vibration.layer_design import LayerDesign
+
+    locs = ("rearfoot", "toes")
+    i = np.arange(n_rows, dtype=float)
+    grid = np.column_stack(
+        [1e4 * (1 + i), 10 + i, np.full(n_rows, 0.5), 0.1 + i / 100, 1 - i / 100]
+    )
+    return LayerDesign(
+        targets={"toes": 0.5}, met=True, met_without_layer=False, stiffness_n_m=2e4,
+        damping_ns_m=11.0, mass_kg=0.5, locations=locs, rms_without_ms2=np.array([1.0, 2.0]),
+        rms_with_ms2=np.array([0.5, 0.5]), transmission_factor=np.array([0.5, 0.25]), grid=grid,
+        pareto=np.arange(n_front), weighting="Wk", record_source="hand",
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(("n_front", "step"), [(1, 1), (5, 1), (23, 1), (24, 2), (36, 3)])
+def test_the_trade_off_table_shows_every_front_row_up_to_23_then_about_12(n_front, step):
+    """Every row of a front of up to 23 members; above, every (size // 12)-th: 12 to 23 rows."""
+    res = _hand_made(n_front)
+    lines = res.summary().splitlines()
+    i = lines.index("trade-off (Pareto front of the grid; a_w m/s2 by Parseval):")
+    rows = lines[i + 2 :]
+    want = list(range(0, n_front, step))
+    assert len(rows) == len(want)
+    for line, j in zip(rows, want, strict=True):
+        r = res.grid[j]
+        assert line == f"{r[0]:<11.3g} {r[1]:<9.3g} {r[2]:<6.3g} {r[3]:9.4f} {r[4]:9.4f}"
+
+
+@pytest.mark.parametrize(("source", "title"), [("hand", "layer design, Wk"),
+                                               ("a Synthetic one", "layer design, Wk (SYNTHETIC record)")])  # fmt: skip
+def test_the_figure_as_a_reader_sees_it(source, title):
+    """The grey candidates under the front, drawn with markers joined in order of the target's
+    a_w (whatever the order of ``pareto``), the target as a dashed black line, the legend's three
+    entries, and the title saying the weighting and (only then) a SYNTHETIC record."""
+    from dataclasses import replace
+
+    import matplotlib.colors
+    import matplotlib.pyplot as plt
+
+    res = replace(_hand_made(5), pareto=np.array([4, 1, 3, 0, 2]), record_source=source)
+    (ax,) = res.plot().axes
+    assert ax.get_title() == title and ax.title.get_fontsize() == 9
+    sc = ax.collections[0]
+    np.testing.assert_array_equal(sc.get_offsets()[:, 0], res.grid[:, 4])
+    np.testing.assert_array_equal(sc.get_offsets()[:, 1], res.grid[:, 3])  # the other location
+    np.testing.assert_array_equal(sc.get_sizes(), [8])
+    np.testing.assert_allclose(sc.get_facecolors()[0], matplotlib.colors.to_rgba("0.7"))
+    front, target = ax.get_lines()
+    np.testing.assert_array_equal(front.get_xdata(), res.grid[[4, 3, 2, 1, 0], 4])  # toes ascending
+    assert (front.get_marker(), front.get_linestyle(), front.get_markersize()) == ("o", "-", 4)
+    assert target.get_xdata()[0] == 0.5 and target.get_linestyle() == "--"
+    assert target.get_color() == "k" and target.get_linewidth() == 0.8
+    leg = ax.get_legend()
+    texts = [t.get_text() for t in leg.get_texts()]
+    assert texts == ["candidate layers", "Pareto front", "target toes"]
+    assert all(t.get_fontsize() == 8 for t in leg.get_texts())
+    plt.close("all")
