@@ -209,3 +209,27 @@ def test_the_figure_as_a_reader_sees_it(source, title):
     assert texts == ["candidate layers", "Pareto front", "target toes"]
     assert all(t.get_fontsize() == 8 for t in leg.get_texts())
     plt.close("all")
+
+
+def test_tables_round_trip_every_field_and_name_the_result():
+    """from_pandas(to_pandas()) gives back the values without and with the layer (not only the
+    factor), a table without attrs is refused with the message in full, and the Dataset names its
+    result kind."""
+    pytest.importorskip("pandas")
+    from biodyn.errors import BiodynError
+    from biodyn.vibration.layer_design import LayerDesign
+
+    res = _hand_made(5)
+    df = res.to_pandas()
+    back = LayerDesign.from_pandas(df)
+    np.testing.assert_array_equal(back.rms_without_ms2, [1.0, 2.0])
+    np.testing.assert_array_equal(back.rms_with_ms2, [0.5, 0.5])
+    np.testing.assert_array_equal(back.transmission_factor, [0.5, 0.25])
+    df.attrs.clear()
+    with pytest.raises(BiodynError) as e:
+        LayerDesign.from_pandas(df)
+    assert str(e.value) == "LayerDesign.from_pandas needs the table's attrs (targets, layer)"
+    pytest.importorskip("xarray")
+    ds = res.to_xarray()
+    assert ds.attrs["biodyn_result"] == "LayerDesign"
+    assert list(ds.dims) == ["candidate"]
