@@ -233,3 +233,28 @@ def test_tables_round_trip_every_field_and_name_the_result():
     ds = res.to_xarray()
     assert ds.attrs["biodyn_result"] == "LayerDesign"
     assert list(ds.dims) == ["candidate"]
+
+
+def test_round_trip_of_the_words_and_flags():
+    """The weighting, the reason and 'met without a layer' come back from the table."""
+    pytest.importorskip("pandas")
+    from dataclasses import replace
+
+    from biodyn.vibration.layer_design import LayerDesign
+
+    res = replace(_hand_made(3), weighting="Wd", reason="why not", met_without_layer=True)
+    back = LayerDesign.from_pandas(res.to_pandas())
+    assert (back.weighting, back.reason, back.met_without_layer) == ("Wd", "why not", True)
+
+
+def test_a_one_point_grid_is_the_lower_bounds():
+    """grid=(1, 1, 1): the only candidate is K, C, M at their lower bounds (np.geomspace of one
+    point), and its a_w is that layer's, by the same Parseval route."""
+    fas7 = biodyn.models.fas7()
+    rec = _sine(16.0, 1.0)
+    res = design_layer(fas7, rec, {"toes": 0.01}, grid=(1, 1, 1),
+                       bounds={"K": (2e4, 1e6), "C": (50.0, 500.0), "M": (0.2, 2.0)})  # fmt: skip
+    np.testing.assert_array_equal(res.grid[:, :3], [[2e4, 50.0, 0.2]])
+    lm = add_layer(fas7, stiffness=2e4, damping=50.0, mass=0.2)
+    p = np.concatenate([fas7.parameters("alpha"), [2e4, 50.0]])
+    np.testing.assert_allclose(res.grid[0, 3:], weighted_rms_spectral(lm, rec, p)[0], rtol=1e-12)
