@@ -119,6 +119,7 @@ def test_a_target_met_exactly_is_met():
     assert target < first.rms_without_ms2[first.locations.index("toes")]  # a layer is needed
     res = design_layer(fas7, rec, {"toes": target}, grid=SMALL)
     assert res.met and not res.met_without_layer and res.reason == ""
+    assert res.weighting == "Wk"  # the default, as the standard spells it
     assert (res.stiffness_n_m, res.damping_ns_m, res.mass_kg) == tuple(first.grid[i, :3])
     # just below it: not met, the same candidate the nearest
     res = design_layer(fas7, rec, {"toes": target * (1 - 1e-9)}, grid=SMALL)
@@ -258,3 +259,11 @@ def test_a_one_point_grid_is_the_lower_bounds():
     lm = add_layer(fas7, stiffness=2e4, damping=50.0, mass=0.2)
     p = np.concatenate([fas7.parameters("alpha"), [2e4, 50.0]])
     np.testing.assert_allclose(res.grid[0, 3:], weighted_rms_spectral(lm, rec, p)[0], rtol=1e-12)
+
+
+def test_no_target_refused_in_full():
+    from biodyn.errors import BiodynError
+
+    with pytest.raises(BiodynError) as e:
+        design_layer(biodyn.models.fas7(), _sine(16.0, 1.0), {}, grid=(1, 1, 1))
+    assert str(e.value) == "give at least one target, e.g. toes=0.5"
