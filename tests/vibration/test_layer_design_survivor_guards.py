@@ -54,6 +54,20 @@ def test_edge_bins_by_their_closed_form(n):
     np.testing.assert_allclose(got, np.sqrt(want2), rtol=1e-9)
 
 
+@pytest.mark.parametrize("n", [1024, 1025])
+def test_the_highest_bin_below_nyquist_counts_twice(n):
+    """A cosine at the last bin below Nyquist: a_w = |T(f)| A / sqrt 2. The bin lies inside the
+    grid, where |T|^2 is interpolated in log f (512 log-spaced points over 1/16-32 Hz: 1.2 %
+    steps, 1e-3 allowed); counted once it would be 29 % low."""
+    fas7 = biodyn.models.fas7()
+    p = fas7.parameters("beta")
+    fs = 64.0
+    top = (n - 1) // 2 * fs / n
+    x = 0.6 * np.cos(2 * np.pi * top * np.arange(n) / fs)
+    got = weighted_rms_spectral(fas7, AccelerationRecord.from_array(x, fs), p, "none")[0]
+    np.testing.assert_allclose(got, _abs_t(fas7, [top], p)[0] * 0.6 / np.sqrt(2), rtol=1e-3)
+
+
 def test_a_bin_inside_the_grid_is_interpolated_within_its_bound():
     """A cosine at bin 7 of 64: |T|^2 interpolated in log f between grid points 1.3 % apart at
     most (600 log-spaced over 1-32 Hz: 0.6 % steps): |T|^2 of fas7 changes by less than 1 % over
@@ -126,28 +140,55 @@ def test_a_target_met_exactly_is_met():
     assert not res.met and (res.stiffness_n_m, res.damping_ns_m) == tuple(first.grid[i, :2])
 
 
-def test_the_reason_names_the_worse_of_two_targets():
+@pytest.mark.parametrize(
+    "targets", [{"toes": 0.05, "midfoot": 0.01}, {"toes": 0.05, "rearfoot": 0.05}]
+)
+def test_the_reason_names_the_worse_of_two_targets(targets):
     """Two targets no layer meets: the reason names the target the best candidate misses most
-    (the smallest target / value), with that target's value and the candidate's a_w there."""
+    (the smallest target / value), with that target's value and the candidate's a_w there. With
+    equal targets the worse is the location of the larger a_w (the second case: not the smaller)."""
     fas7 = biodyn.models.fas7()
     rec = _sine(16.0, 1.0)
-    res = design_layer(fas7, rec, {"toes": 0.05, "midfoot": 0.01}, grid=SMALL)
-    cols = [3 + res.locations.index("toes"), 3 + res.locations.index("midfoot")]
-    ratio = np.array([0.05, 0.01]) / res.grid[:, cols]
+    res = design_layer(fas7, rec, targets, grid=SMALL)
+    names = list(targets)
+    cols = [3 + res.locations.index(n) for n in names]
+    tv = np.array(list(targets.values()))
+    ratio = tv / res.grid[:, cols]
     best = int(np.argmax(ratio.min(axis=1)))
     worse = int(np.argmin(ratio[best]))
-    name, target = (("toes", 0.05), ("midfoot", 0.01))[worse]
     value = res.grid[best, cols[worse]]
     assert not res.met
     assert res.reason == (
         "no passive layer in K 10000-1e+07 N/m, C 10-5000 N s/m, M 0.05-5 kg brings "
-        f"{name} to {target:g} m/s2; the best reaches {value:.4g} m/s2 "
+        f"{names[worse]} to {tv[worse]:g} m/s2; the best reaches {value:.4g} m/s2 "
         f"({1 / ratio[best].min():.2f}x the target): the record's weighted content below the "
         "layer's resonance passes unattenuated"
     )
     # and the other order of the targets names the same location
-    res2 = design_layer(fas7, rec, {"midfoot": 0.01, "toes": 0.05}, grid=SMALL)
+    res2 = design_layer(fas7, rec, dict(reversed(list(targets.items()))), grid=SMALL)
     assert res2.reason == res.reason
+
+
+def _front(v):
+    """Rows of v not dominated by another (all columns minimized), by brute force."""
+    return {i for i in range(len(v)) if not np.any(np.all(v <= v[i], 1) & np.any(v < v[i], 1))}
+
+
+def test_front_of_two_targets_by_brute_force():
+    """Two targets: the front of their two columns, on bounds and a record where it has two
+    members (so a front of one column, or of the first target against the highest other
+    location, would not be it)."""
+    from biodyn.vibration.exposure import synthetic_plate_record
+
+    fas7 = biodyn.models.fas7()
+    rec = synthetic_plate_record(duration_s=2.0, seed=3)
+    bounds = {"K": (3e4, 3e6), "C": (20.0, 2000.0), "M": (0.1, 1.0)}
+    two = design_layer(fas7, rec, {"toes": 0.05, "rearfoot": 0.05}, grid=(4, 3, 2), bounds=bounds)
+    cols = [3 + two.locations.index("toes"), 3 + two.locations.index("rearfoot")]
+    want = _front(two.grid[:, cols])
+    assert len(want) == 2 and set(two.pareto.tolist()) == want
+    it, others = cols[0], [3 + j for j, n in enumerate(two.locations) if n != "toes"]
+    assert _front(np.column_stack([two.grid[:, it], two.grid[:, others].max(axis=1)])) != want
 
 
 def _hand_made(n_front, n_rows=40):
