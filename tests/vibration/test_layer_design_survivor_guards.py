@@ -308,3 +308,20 @@ def test_no_target_refused_in_full():
     with pytest.raises(BiodynError) as e:
         design_layer(biodyn.models.fas7(), _sine(16.0, 1.0), {}, grid=(1, 1, 1))
     assert str(e.value) == "give at least one target, e.g. toes=0.5"
+
+
+def test_front_of_one_target_against_the_highest_other_by_brute_force():
+    """One target: the front of it and the highest other location, on bounds and a record where
+    that front has three members and the target column alone one (so a front of the target alone,
+    or of the target against itself, would not be it)."""
+    from biodyn.vibration.exposure import synthetic_plate_record
+
+    fas7 = biodyn.models.fas7()
+    rec = synthetic_plate_record(duration_s=2.0, seed=3)
+    bounds = {"K": (3e4, 3e6), "C": (20.0, 2000.0), "M": (0.1, 1.0)}
+    one = design_layer(fas7, rec, {"rearfoot": 0.05}, grid=(4, 3, 2), bounds=bounds)
+    it = 3 + one.locations.index("rearfoot")
+    others = [3 + j for j, n in enumerate(one.locations) if n != "rearfoot"]
+    want = _front(np.column_stack([one.grid[:, it], one.grid[:, others].max(axis=1)]))
+    assert len(want) == 3 and len(_front(one.grid[:, [it]])) == 1
+    assert set(one.pareto.tolist()) == want
