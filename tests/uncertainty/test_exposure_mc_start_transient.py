@@ -148,3 +148,20 @@ def test_zero_spread_vdv_is_the_filter_routes():
     got = [u["locations"][n]["vdv_exposure_ms175"]["median"] for n in fas7.output_names]
     np.testing.assert_allclose(got, e, rtol=1e-9)
     assert "vdv_route" not in exposure_uncertainty(fas7, rec, "beta", n=2, sd=0.0, vdv=False)
+
+
+def test_the_nominal_by_the_draws_route_is_the_zero_spread_median():
+    """nominal_a8_ms2 is the nominal set asked for (beta, not the default alpha), with the weighting
+    and the duration asked for: the zero-spread median of every location, to rounding; the result's
+    keys say the routes."""
+    fas7 = biodyn.models.fas7()
+    rec = synthetic_plate_record(duration_s=2.0, seed=4)
+    u = exposure_uncertainty(fas7, rec, "beta", n=2, sd=0.0, seed=1, weighting="Wd", duration_h=2.0)
+    assert set(u) == {"n", "sd", "seed", "duration_h", "weighting", "draws", "locations",
+                      "nominal_a8_ms2", "a8_route", "vdv_route"}  # fmt: skip
+    assert (u["a8_route"], u["vdv_route"]) == (A8_ROUTE, VDV_ROUTE)
+    assert list(u["nominal_a8_ms2"]) == list(fas7.output_names)
+    for name, v in u["nominal_a8_ms2"].items():
+        assert v == pytest.approx(u["locations"][name]["a8_ms2"]["median"], rel=1e-12)
+    alpha = exposure_uncertainty(fas7, rec, "alpha", n=2, sd=0.0, weighting="Wd", duration_h=2.0)
+    assert alpha["nominal_a8_ms2"]["toes"] != pytest.approx(u["nominal_a8_ms2"]["toes"], rel=1e-3)
