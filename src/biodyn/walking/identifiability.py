@@ -71,6 +71,7 @@ def _path_forces(fit: Any, n: int = _GRID) -> tuple[NDArray[np.float64], NDArray
         ok[-1] = True  # the chosen fit always counts
         best = float(np.max(r2[ok]))
         accepted = ok & (r2 >= best - R2_TOLERANCE)
+        accepted[-1] = True  # as in motive_kinematics.force_ranges: the chosen fit is in the range
         return forces, accepted
     forces = np.einsum("kp,pjh,th->ktj", theta, fit.form.coeffs, phi, optimize=True)
     return forces, accepted
