@@ -31,13 +31,15 @@ START = 0.3  # the right heel strike on the record's clock (s)
 SQRT2 = np.sqrt(2.0)
 
 
-def _coeffs():
-    c = np.zeros((4, 7, 3))
+def _coeffs(n_params=4):
+    c = np.zeros((n_params, 7, 3))
     c[0, 2, 1] = 1.0  # F3 = a cos
     c[1, 3, 1] = 1.0  # F4 = b cos
     c[1, 4, 2] = 1.0  # F5 = b sin
     c[2, 5, 0] = 1.0  # F6 = c
     c[3, 0, 0] = 1.0  # m1: d
+    if n_params == 5:
+        c[4, 5, 1] = 1.0  # F6 += e cos
     return c
 
 
@@ -59,7 +61,7 @@ def _fit(theta, *, path=None, rss=0.0, bound=None, double=True, sv=(3.0, 2.0, 1.
     )
     return SimpleNamespace(
         solution=sol,
-        form=SimpleNamespace(period=T, n_harmonics=1, coeffs=_coeffs()),
+        form=SimpleNamespace(period=T, n_harmonics=1, coeffs=_coeffs(len(theta))),
         theta=np.asarray(theta, dtype=float),
         data=SimpleNamespace(y=np.array([3.0, 1.0])),
         max_force_bound_n=bound,
@@ -275,3 +277,49 @@ def test_the_block_ranges_are_those_of_the_kinematics_rule():
     for k in FORCE_INDEX:
         assert got[k] == pytest.approx(want[k], rel=1e-12, abs=1e-15)
     assert got["F6"] == [0.25, 0.5]  # the chosen fit's c = 2 is in the range
+
+
+def test_a_chosen_fit_with_the_best_r2_sets_the_tolerance():
+    # the chosen fit (R^2 0.5) is the best: path rows at 0.4995 and 0.4978 are 0.0005 and
+    # 0.0022 below it, so only the first is kept (were the path's R^2 the best, 0.4978 would be
+    # within 0.002 of 0.4995)
+    path = SimpleNamespace(
+        theta=np.array([[2.0, 1.0, 1.0, 0.0], [3.0, 1.0, 1.0, 0.0]]),
+        rss=np.array([(1 - 0.4995) * 2.0, (1 - 0.4978) * 2.0]),
+    )
+    d = identifiability(_fit([1.0, 1.0, 1.0, 0.0], path=path, rss=(1 - 0.5) * 2.0))
+    assert d["n_path_weights"] == 2
+    assert d["force_range_bw"]["F3"] == [1.0 / W, 2.0 / W]
+
+
+def test_a_chosen_fit_over_the_bound_still_sets_the_best_r2():
+    # bound 6 N; the chosen fit has 6.5 N on m1 and the best R^2 (0.5): it is admissible by
+    # rule, so a path row 0.0025 below it is not kept (it would be against the path's 0.499)
+    path = SimpleNamespace(
+        theta=np.array([[2.0, 1.0, 1.0, 0.0], [3.0, 1.0, 1.0, 0.0]]),
+        rss=np.array([(1 - 0.499) * 2.0, (1 - 0.4975) * 2.0]),
+    )
+    fit = _fit([1.0, 1.0, 1.0, 6.5], path=path, rss=(1 - 0.5) * 2.0, bound=6.0)
+    d = identifiability(fit)
+    assert d["n_path_weights"] == 2
+    assert d["force_range_bw"]["F3"] == [1.0 / W, 2.0 / W]
+
+
+def test_a_peak_of_exactly_the_bound_with_its_rounding_margin_is_kept():
+    edge = 6.0 * (1 + 1e-9)  # the largest peak the 6 N bound admits (its 1e-9 margin)
+    path = SimpleNamespace(theta=np.array([[edge, 1.0, 1.0, 0.0]]), rss=np.array([1.0]))
+    d = identifiability(_fit([1.0, 1.0, 1.0, 0.0], path=path, rss=1.0, bound=6.0))
+    assert d["n_path_weights"] == 2
+    assert d["force_range_bw"]["F3"] == [1.0 / W, edge / W]
+
+
+def test_the_combinations_add_the_right_forces():
+    # a fifth parameter e adds e cos to F6: F4 + F6 = (b + e) cos, peak b + e (F4 - F6 would
+    # give b - e, F5 + F6 = b sin + e cos + c would give sqrt(b^2 + e^2) with c = 0)
+    b, e = 3.0, 1.0
+    d = identifiability(_fit([0.0, b, 0.0, 0.0, e], double=False))
+    assert d["feature_range_bw"]["F4+F6"] == pytest.approx([(b + e) / W] * 2, rel=1e-12)
+    # (b + e) cos + b sin peaks at sqrt((b + e)^2 + b^2), between the grid's nodes (1e-4)
+    want = np.hypot(b + e, b) / W
+    assert d["feature_range_bw"]["F4+F5+F6+F7"] == pytest.approx([want] * 2, rel=1e-4)
+    assert d["force_range_bw"]["F6"] == pytest.approx([e / W] * 2, rel=1e-12)
