@@ -10,7 +10,8 @@ the forces, the data the rest. :func:`identifiability` says which part, for one 
 - ``force_range_bw``: for each motive force F3..F7, the range of its peak ``max |F|`` (body
   weights) over the **regularization path**, among the weights whose forces respect the force
   bound and whose R^2 (all fitted samples) stays within :data:`R2_TOLERANCE` of the best such
-  weight. Forces whose range is wide are chosen by the regularization, not by the record;
+  weight (the chosen weight always counts, so the fit's own peak lies in its range). Forces
+  whose range is wide are chosen by the regularization, not by the record;
 - ``feature_range_bw``: the same for combinations (the right limb F4 + F6, all four limb forces,
   F3 in double support) and ``determined``: the features whose range is narrow (relative width
   ``(hi - lo) / hi`` at most :data:`DETERMINED_WIDTH`).
