@@ -29,16 +29,20 @@ START = 0.1
 TOL = 1e-4  # N
 
 
+HEAVY = {"m_b": 9.0, "k2": 3.0e4}  # a second parameter set: a heavier body on a stiffer leg
+
+
 def two_mass():
-    par = {n: {"unit": "1", "lower": 1e-6, "upper": 1e9} for n in ("k1", "c1", "k2", "c2")}
+    par = {n: {"unit": "1", "lower": 1e-6, "upper": 1e9} for n in ("k1", "c1", "k2", "c2", "m_b")}
     kv = {"type": "kelvin_voigt", "direction": "vertical"}
+    values = {"k1": K1, "c1": C1, "k2": K2, "c2": C2, "m_b": M2}
     return model_from_dict(
         {
             "model": {"name": "two", "default_set": "default"},
             "bodies": [
                 {"type": "base", "name": "ground", "coordinate": "y0"},
                 {"type": "point_mass", "name": "foot", "coordinate": "y1", "mass": M1},
-                {"type": "point_mass", "name": "body", "coordinate": "y2", "mass": M2},
+                {"type": "point_mass", "name": "body", "coordinate": "y2", "mass": "m_b"},
             ],
             "elements": [
                 {**kv, "name": "right_foot", "between": ["ground", "foot"]}
@@ -47,23 +51,26 @@ def two_mass():
                 | {"stiffness": "k2", "damping": "c2"},
             ],
             "parameters": par,
-            "parameter_sets": {"default": {"values": {"k1": K1, "c1": C1, "k2": K2, "c2": C2}}},
+            "parameter_sets": {
+                "default": {"values": values},
+                "heavy": {"values": values | HEAVY},
+            },
             "configurations": {"right": {"inactive": []}, "flight": {"inactive": ["right_foot"]}},
             "metadata": {"ground_forces": {"T1": "right_foot"}},
         }
     )
 
 
-def closed_t1(tau, coef, scale=1.0):
+def closed_t1(tau, coef, scale=1.0, m2=M2, k2=K2):
     """T1 (N) of the periodic steady state under the forces ``coef`` (m1, m2: a0, a1, b1)."""
     a0, a1, b1 = np.asarray(coef, dtype=float).T
-    m = np.diag([M1, M2]) * scale
-    k = np.array([[K1 + K2, -K2], [-K2, K2]]) * scale
+    m = np.diag([M1, m2]) * scale
+    k = np.array([[K1 + k2, -k2], [-k2, k2]]) * scale
     c = np.array([[C1 + C2, -C2], [-C2, C2]]) * scale
     w = 2 * np.pi / T
     x = np.linalg.solve(k - w**2 * m + 1j * w * c, a1 - 1j * b1)
     dyn = np.real(-(K1 + 1j * w * C1) * scale * x[0] * np.exp(1j * w * np.asarray(tau)))
-    return (M1 + M2) * scale * G - a0.sum() + dyn
+    return (M1 + m2) * scale * G - a0.sum() + dyn
 
 
 COEF = [[0.0, 0.0, 0.0], [10.0, 30.0, 20.0]]  # a force on the body only
@@ -207,8 +214,10 @@ def test_forces_block_holds_what_reproduces_the_fit():
     b = forces_block(fit)
     assert b["form"] == "fourier" and b["period_s"] == T and b["n_harmonics"] == 1
     assert type(b["n_harmonics"]) is int and type(b["body_mass_kg"]) is float
-    assert b["coefficient_order"].startswith("a0, a1, b1, ..., aN, bN of F(tau) = a0 + sum an")
-    assert "tau = time since the right heel strike (N, upward positive)" in b["coefficient_order"]
+    assert b["coefficient_order"] == (
+        "a0, a1, b1, ..., aN, bN of F(tau) = a0 + sum an cos(2 pi n tau / T) + bn sin(2 pi n "
+        "tau / T), tau = time since the right heel strike (N, upward positive)"
+    )
     assert b["fourier_coefficients_n"] == {"m1": COEF[0], "m2": COEF[1]}
     assert b["schedule"] == {"boundaries_s": [START, START + T], "supports": ["right"]}
     assert b["body_mass_kg"] == M1 + M2
@@ -271,3 +280,45 @@ def test_load_forces_refusals(tmp_path):
         load_forces({k: v for k, v in block().items() if k != "n_harmonics"})
     with pytest.raises(BiodynError, match=r"missing schedule$"):
         load_forces({k: v for k, v in block().items() if k != "schedule"})
+
+
+def test_the_parameter_set_reaches_the_model_and_the_mass_scale():
+    # the heavy set: m2 = 9 kg (a mass named by a parameter), k2 = 3e4 N/m; a block of 16.5 kg
+    # scales that 11 kg model by 1.5 (with the default set's 8 kg it would be 2.0625)
+    tau = np.array([0.0, 0.2, 0.45])
+    b = block(body_mass_kg=1.5 * (M1 + HEAVY["m_b"]), fitted_ground_force={"tau_s": tau.tolist()})
+    r = run_forces(b, model=two_mass(), params="heavy", dt=0.01)
+    want = closed_t1(tau, COEF, 1.5, m2=HEAVY["m_b"], k2=HEAVY["k2"])
+    np.testing.assert_allclose(r.ground_force_fit, want, atol=TOL)
+
+
+def test_a_block_without_fitted_instants_still_runs():
+    # the fitted ground force is optional (load_forces does not require it): the periodic
+    # response is returned and there is nothing to compare (before: an error on an empty `t`)
+    b = block()
+    assert "fitted_ground_force" not in b
+    r = run_forces(b, model=two_mass(), dt=0.01)
+    assert r.tau_fit.size == r.ground_force_fit.size == r.fitted.size == 0
+    assert np.isnan(r.max_difference_n)
+    resp = r.response
+    np.testing.assert_allclose(
+        resp.ground_forces[0, :, 0], closed_t1(resp.t - START, COEF), atol=TOL
+    )
+    r2 = run_forces(block(fitted_ground_force={"T1_n": []}), model=two_mass(), dt=0.01)
+    assert r2.tau_fit.size == 0 and np.isnan(r2.max_difference_n)
+
+
+def test_the_default_model_is_walk7_scaled_to_the_block():
+    # no motive force, both feet on the ground all period: the static state, so the two
+    # ground forces carry the weight of the block's body mass (walk7's 80.5 kg scaled to 70)
+    b = {
+        "fourier_coefficients_n": {},
+        "period_s": 1.0,
+        "n_harmonics": 1,
+        "schedule": {"boundaries_s": [0.0, 1.0], "supports": ["double"]},
+        "body_mass_kg": 70.0,
+        "fitted_ground_force": {"tau_s": [0.0, 0.5]},
+    }
+    r = run_forces(b, dt=0.25)
+    assert r.response.outputs == ("T1", "T2") and r.response.coordinates[0] == "y1"
+    np.testing.assert_allclose(r.response.ground_forces[0].sum(axis=1), 70.0 * G, rtol=1e-9)

@@ -146,9 +146,11 @@ def run_forces(
     res = block.get("time_resolution_s")
     tau_sim = np.round(tau_fit / res) * res if res else tau_fit
     kw: dict[str, Any] = {"max_step": step, "method": method, "contact": contact}
-    t_u, inv = np.unique(tau_sim, return_inverse=True)
-    at_fit = periodic_response(system, schedule, t_u + schedule.start, forces, **kw)
-    t1 = at_fit.ground_forces[0][inv.reshape(-1), 0]
+    t1 = np.empty(0)
+    if tau_fit.size:  # a block without fitted instants has no ground force to compare
+        t_u, inv = np.unique(tau_sim, return_inverse=True)
+        at_fit = periodic_response(system, schedule, t_u + schedule.start, forces, **kw)
+        t1 = at_fit.ground_forces[0][inv.reshape(-1), 0]
     imp = block.get("impact_pulse")
     if imp:  # a fit with --impact-pulse: its ground force holds the pulse beside the model
         pulse = impact_columns(
