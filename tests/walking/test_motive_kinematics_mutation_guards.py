@@ -91,11 +91,11 @@ def _outputs(theta):
 
 
 @cache
-def _truth(seed):
+def _truth(seed, peak_bw=0.3):
     sys7, _, ff, _, nb = _model()
     theta = nb @ np.random.default_rng(seed).normal(size=nb.shape[1])
     peak = np.abs(ff.forces(theta, np.linspace(0.0, T, 241))).max()
-    return theta * 0.3 * sys7.total_weight / peak
+    return theta * peak_bw * sys7.total_weight / peak
 
 
 @cache
@@ -110,22 +110,30 @@ def _directions():
 
 
 @cache
-def _force_fit(seed, reg=1e-8):
+def _force_fit(seed, reg=1e-8, peak_bw=0.3, noise_n=0.0, **options):
+    """The force-only fit of the record simulated under the seed's forces (plus a known
+    deterministic noise of ``noise_n`` N r.m.s.)."""
     _, data, _, _, _ = _model()
-    y = _outputs(_truth(seed))[0]
+    y = _outputs(_truth(seed, peak_bw))[0]
+    y = y + noise_n * np.random.default_rng(99).normal(size=y.size)
     sys7 = _model()[0]
     return fit_motive_forces(
-        sys7, dataclasses.replace(data, y=y), n_harmonics=NH, regularization=reg
+        sys7, dataclasses.replace(data, y=y), n_harmonics=NH, regularization=reg, **options
     )
 
 
-def _heights(seed, frames=FRAMES, nan_cols=(0, 1)):
+@cache
+def _cached_fit(seed, reg=1e-8, peak_bw=0.3, noise_n=0.0):
+    return _force_fit(seed, reg, peak_bw, noise_n)
+
+
+def _heights(seed, frames=FRAMES, nan_cols=(0, 1), peak_bw=0.3):
     """Body heights on the markers' clock: the displacements under the seed's forces inside
     the stride plus the offsets, and 5 m (wrong on purpose) outside it."""
     h = np.full((frames.size, 7), 5.0)
     inside = (frames >= START) & (frames < START + T)
     assert np.array_equal(frames[inside], FRAMES[INSIDE])
-    h[inside] = _outputs(_truth(seed))[1] + OFFSETS
+    h[inside] = _outputs(_truth(seed, peak_bw))[1] + OFFSETS
     h[:, list(nan_cols)] = np.nan
     return BodyHeights(frames.copy(), h, "syn", dict(RULES))
 
@@ -156,7 +164,7 @@ def _joint_checks(k, fit, z, use, s):
 
 
 def test_consistent_heights_and_force_are_both_followed():
-    fit = _force_fit(1)
+    fit = _cached_fit(1)
     h = _heights(1)
     k = fit_with_kinematics(fit, h, START)
     use = [2, 3, 4, 5, 6]
@@ -189,7 +197,7 @@ def _r2_direct(y, pred):
 def test_conflicting_heights_weigh_by_their_sigmas():
     # the record from seed 1's forces, the heights from seed 2's: the answer depends on the
     # weight s, and every number of the fit follows from the direct runs
-    fit = _force_fit(1)
+    fit = _cached_fit(1)
     h = _heights(2)
     use = [2, 3, 5]
     names = [BODIES[j] for j in use]
@@ -223,9 +231,15 @@ def test_conflicting_heights_weigh_by_their_sigmas():
     ref = identifiability(fit)["force_range_bw"]
     for name, r in k.force_range_bw_force_only.items():
         assert r == pytest.approx(ref[name], rel=1e-10)
-    # with kinematics: the block's rule over the joint path, its R^2 from the direct runs
-    _, _, _, a, b = _lstsq(fit, z, use, s)
+    _check_joint_ranges(k, fit, z, use, s)
+
+
+def _check_joint_ranges(k, fit, z, use, s, lstsq=None):
+    """The block's rule over the joint path, its R^2 from the direct runs."""
+    _, _, _, a, b = (lstsq or _lstsq)(fit, z, use, s)
     nb = _model()[4]
+    y = fit.data.y
+    zc = z - z.mean(axis=0)
     path = np.vstack([k.solution.path.theta, k.theta[None, :]])
     x = path @ nb  # coordinates of the (zero-net) solutions in the orthonormal basis
     np.testing.assert_allclose(x @ nb.T, path, atol=1e-9 * np.abs(path).max())
@@ -240,10 +254,11 @@ def test_conflicting_heights_weigh_by_their_sigmas():
     sel = peaks[acc] / fit.body_weight_n
     for i, name in enumerate(["F3", "F4", "F5", "F6", "F7"]):
         assert k.force_range_bw[name] == pytest.approx([sel[:, i].min(), sel[:, i].max()], rel=1e-7)
+    return acc
 
 
 def test_a_tiny_height_sigma_follows_the_heights_a_tiny_force_sigma_the_force():
-    fit = _force_fit(1)
+    fit = _cached_fit(1)
     h = _heights(2)
     kh = fit_with_kinematics(fit, h, START, sigma_height_m=1e-7)
     assert min(kh.r2_heights.values()) > 1 - 1e-6
@@ -253,7 +268,7 @@ def test_a_tiny_height_sigma_follows_the_heights_a_tiny_force_sigma_the_force():
 
 
 def test_a_body_with_a_gap_is_dropped_or_refused_when_named():
-    fit = _force_fit(1)
+    fit = _cached_fit(1)
     h = _heights(1)
     height = h.height.copy()
     first = int(np.nonzero(INSIDE)[0][0])
@@ -271,7 +286,7 @@ def test_a_body_with_a_gap_is_dropped_or_refused_when_named():
 
 
 def test_the_stride_window_needs_four_frames():
-    fit = _force_fit(1)
+    fit = _cached_fit(1)
     h = _heights(1)
     # the frames from 1.1 s before the stride's end: the last four are inside (4.06..4.09)
     four = BodyHeights(h.t[-15:], h.height[-15:], h.marker_set, h.rules)
@@ -478,7 +493,7 @@ def test_record_table_and_dataset():
 
 
 def _analysis(starts, n_fits=None):
-    fit = _force_fit(1)
+    fit = _cached_fit(1)
     n = len(starts) if n_fits is None else n_fits
     wins = [SimpleNamespace(start=s) for s in starts]
     return SimpleNamespace(stride_fits=[fit] * n, windows=wins)
@@ -560,3 +575,162 @@ def test_force_ranges_rule_by_hand():
     th = np.array([[2.0, 1.0, 1.0, 0.0], [3.0, 1.0, 1.0, 0.0], [1.0, 1.0, 7.0, 0.0]])
     got = force_ranges(fit, th, np.array([0.499, 0.4975, 0.5]))
     assert got["F3"] == pytest.approx([1.0 / w, 2.0 / w], rel=1e-15)
+
+
+def test_where_the_r2_tolerance_cuts_the_path():
+    # forces of 1 body weight and a force record with 5 N of noise: along the path the R^2
+    # falls by more than R2_TOLERANCE, so the rule keeps only part of it (with and without
+    # kinematics), and the force-only fit's R^2 is clearly below 1
+    fit = _cached_fit(1, 1e-8, 1.0, 5.0)
+    h = _heights(2, peak_bw=1.0)
+    use = [2, 3, 5]
+    k = fit_with_kinematics(fit, h, START, bodies=[BODIES[j] for j in use])
+    z = h.height[INSIDE][:, use]
+    s = k.weight
+    _joint_checks(k, fit, z, use, s)
+    acc = _check_joint_ranges(k, fit, z, use, s)
+    assert 2 < acc.sum() < acc.size - 10  # the tolerance cuts the path
+    y = fit.data.y
+    r2_only = _r2_direct(y, _outputs(fit.theta)[0])
+    assert r2_only < 0.99995  # 0.99993
+    assert k.r2_force_only == pytest.approx(r2_only, abs=1e-9)
+    ref = identifiability(fit)["force_range_bw"]
+    for name, r in k.force_range_bw_force_only.items():
+        assert r == pytest.approx(ref[name], rel=1e-10)
+    # the force-only path is cut too: its range is narrower than over the whole path
+    full = force_ranges(fit, np.vstack([fit.solution.path.theta, fit.theta[None]]), np.ones(82))
+    assert k.force_range_bw_force_only["F3"][0] > 10 * full["F3"][0]
+
+
+RES, STEP2, SHIFT = 1e-3, 1e-3, 3e-4  # the options test: resolution, step, instants off grid
+START2 = 3.0004
+
+
+def _run_at(coef, tau_f, tau_k, step):
+    """T1 at the model times ``tau_f`` and displacements at ``tau_k``, walk7 run directly."""
+    sys7, _, _, sch, _ = _model()
+
+    def forces(tn):
+        return harmonics(tn - sch.start, T, NH) @ coef.T
+
+    t = np.concatenate([tau_f, tau_k])
+    uniq, inv = np.unique(t, return_inverse=True)
+    inv = inv.reshape(-1)
+    r = periodic_response(sys7, sch, uniq + sch.start, forces, max_step=step)
+    return r.ground_forces[0][inv[: tau_f.size], 0], r.displacement[0][inv[tau_f.size :]]
+
+
+def test_the_fit_options_reach_the_rows():
+    # the force-only fit with its own time resolution (1 ms), step (1 ms) and contact anchors:
+    # record instants 0.3 ms off the resolution, a stride starting 0.4 ms off it; the direct
+    # runs use the rounded instants, the anchors (T1 at heel strike and at 0.66 - 1e-4 s,
+    # rounded, equal to the first and last stance samples, weight sqrt(55)) and the 1 ms step
+    sys7, data, ff, _, nb = _model()
+    tau = TAU + SHIFT
+    frames = FRAMES[(FRAMES >= START2) & (FRAMES < START2 + T)]
+    tk = np.round((frames - START2) / RES) * RES
+    tf = np.round(tau / RES) * RES
+    ta = np.round(np.array([0.0, 0.66 - 1e-4]) / RES) * RES
+    t_f = np.concatenate([tf, ta])
+    y = _run_at(ff.force_coefficients(_truth(1)), t_f, tk, STEP2)[0][: tau.size]
+    fit = fit_motive_forces(
+        sys7, dataclasses.replace(data, tau=tau, y=y), n_harmonics=NH, regularization=1e-8,
+        time_resolution=RES, max_step=STEP2, contact_anchor=1.0,
+    )  # fmt: skip
+    zk = _run_at(ff.force_coefficients(_truth(2)), t_f, tk, STEP2)[1]
+    height = np.full((FRAMES.size, 7), np.nan)
+    inside = (FRAMES >= START2) & (FRAMES < START2 + T)
+    height[inside, 2:] = zk[:, 2:] + OFFSETS[2:]
+    use = [2, 4, 6]
+    h = BodyHeights(FRAMES.copy(), height, "syn", dict(RULES))
+    k = fit_with_kinematics(fit, h, START2, bodies=[BODIES[j] for j in use])
+    assert k.n_height_samples == 110 * 3
+    s = SIGMA_FORCE_N / SIGMA_HEIGHT_M * np.sqrt(55 / 330)
+    assert k.weight == pytest.approx(s, rel=1e-14)
+    # the weighted stacked problem from the direct runs
+    g_f, g_k = _run_at(np.zeros((7, 2 * NH + 1)), t_f, tk, STEP2)
+    cols = [_run_at(ff.force_coefficients(nb[:, i]), t_f, tk, STEP2) for i in range(nb.shape[1])]
+    a_all = np.column_stack([c[0] - g_f for c in cols])
+    a_k = np.stack([c[1][:, use] - g_k[:, use] for c in cols], axis=-1)
+    a_kc = a_k - a_k.mean(axis=0)
+    z = height[inside][:, use]
+    b_k = (z - z.mean(axis=0)) - (g_k[:, use] - g_k[:, use].mean(axis=0))
+    w = np.sqrt(55.0)
+    a_y = y[[0, int(np.nonzero(tau < 0.66)[0][-1])]]  # the first and last stance samples
+    n = tau.size
+    a = np.vstack([a_all[:n], w * a_all[n:], s * a_kc.reshape(-1, a_kc.shape[2])])
+    b = np.concatenate([y - g_f[:n], w * (a_y - g_f[n:]), s * b_k.reshape(-1)])
+    x = np.linalg.lstsq(a, b, rcond=1e-12)[0]
+    t1_k, disp_k = _run_at(ff.force_coefficients(k.theta), t_f, tk, STEP2)
+    scale = np.abs(y - y.mean()).max()
+    np.testing.assert_allclose(t1_k, g_f + a_all @ x, atol=1e-6 * scale)
+    dk = disp_k[:, use] - g_k[:, use]
+    want = a_kc @ x
+    np.testing.assert_allclose(dk - dk.mean(axis=0), want, atol=1e-6 * np.abs(want).max())
+
+
+def test_the_constraints_of_the_fit_are_kept():
+    sys7, data, ff, _, _ = _model()
+    # no zero-net constraint: a truth with a net force is followed, force and heights
+    rng = np.random.default_rng(7)
+    theta = rng.normal(size=ff.n_params)
+    theta *= 0.3 * sys7.total_weight / np.abs(ff.forces(theta, np.linspace(0.0, T, 241))).max()
+    t1, disp = _outputs(theta)
+    assert np.abs(ff.net_constraint() @ theta).max() > 1.0
+    fit = fit_motive_forces(
+        sys7, dataclasses.replace(data, y=t1), n_harmonics=NH, regularization=1e-8,
+        zero_net_force=False,
+    )  # fmt: skip
+    height = np.full((FRAMES.size, 7), np.nan)
+    height[INSIDE, 2:] = disp[:, 2:]
+    h = BodyHeights(FRAMES.copy(), height, "syn", dict(RULES))
+    k = fit_with_kinematics(fit, h, START)
+    t1_k, disp_k = _outputs(k.theta)
+    assert np.abs(t1_k - t1).max() < 1e-6 * np.abs(t1 - t1.mean()).max()
+    dc = disp_k[:, 2:] - disp_k[:, 2:].mean(axis=0)
+    zc = disp[:, 2:] - disp[:, 2:].mean(axis=0)
+    assert np.abs(dc - zc).max() < 1e-6 * np.abs(zc).max()
+    # the odd-pelvis constraint of a symmetric fit holds for the joint forces too (alone: with
+    # the zero-net constraint the pelvis has no odd harmonic anyway), though the heights' forces
+    # break it
+    assert np.abs(ff.odd_pelvis_constraint() @ theta).max() > 1.0
+    fit_s = _force_fit(1, zero_net_force=False, symmetric_pelvis=True)
+    k_s = fit_with_kinematics(fit_s, h, START)
+    assert np.abs(ff.odd_pelvis_constraint() @ k_s.theta).max() < 1e-9 * np.abs(k_s.theta).max()
+    assert np.abs(ff.net_constraint() @ k_s.theta).max() > 1.0  # no zero-net constraint
+
+
+def test_the_force_bound_holds_for_the_joint_fit():
+    # heights of a motion that needs 3.5 body weights: the joint forces stop at the 3-body-
+    # weight bound of the fit (on the solver's grid; 241 points here)
+    fit = _cached_fit(1)
+    bound_bw = fit.max_force_bound_n / fit.body_weight_n
+    assert bound_bw == pytest.approx(3.0)
+    k = fit_with_kinematics(fit, _heights(2, peak_bw=3.5), START, sigma_height_m=1e-4)
+    assert 0.99 * bound_bw < k.max_force_bw < bound_bw * (1 + 1e-3)
+
+
+def test_two_gaps_in_named_bodies_are_both_said():
+    fit = _cached_fit(1)
+    h = _heights(1)
+    height = h.height.copy()
+    first = int(np.nonzero(INSIDE)[0][0])
+    height[first + 10 : first + 13, 5] = np.nan
+    height[first + 20 : first + 21, 6] = np.nan
+    gap = BodyHeights(h.t, height, h.marker_set, h.rules)
+    with pytest.raises(BiodynError) as e:
+        fit_with_kinematics(fit, gap, START, bodies=["right_leg", "pelvis", "left_leg"])
+    assert str(e.value) == (
+        "bodies: right_leg: markers missing in 3 of 110 frames of the stride; "
+        "left_leg: markers missing in 1 of 110 frames of the stride"
+    )
+
+
+def test_a_force_fit_without_a_path_is_its_own_range():
+    fit = _cached_fit(1)
+    bare = dataclasses.replace(fit, solution=dataclasses.replace(fit.solution, path=None))
+    k = fit_with_kinematics(bare, _heights(2), START)
+    peaks = np.abs(fit.form.forces(fit.theta, np.linspace(0.0, T, 241))[:, 2:]).max(axis=0)
+    for i, name in enumerate(["F3", "F4", "F5", "F6", "F7"]):
+        p = peaks[i] / fit.body_weight_n
+        assert k.force_range_bw_force_only[name] == pytest.approx([p, p], rel=1e-12)
