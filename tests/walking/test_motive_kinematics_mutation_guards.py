@@ -734,3 +734,42 @@ def test_a_force_fit_without_a_path_is_its_own_range():
     for i, name in enumerate(["F3", "F4", "F5", "F6", "F7"]):
         p = peaks[i] / fit.body_weight_n
         assert k.force_range_bw_force_only[name] == pytest.approx([p, p], rel=1e-12)
+
+
+def test_heavy_heights_set_the_scale_of_the_tolerance():
+    # with sigma_height 0.1 mm the heights hold most of the joint total sum of squares, so the
+    # R^2 the tolerance is applied to is mostly theirs (the cut moves with it)
+    fit = _cached_fit(1, 1e-8, 1.0, 5.0)
+    h = _heights(2, peak_bw=1.0)
+    use = [2, 3, 5]
+    k = fit_with_kinematics(fit, h, START, bodies=[BODIES[j] for j in use], sigma_height_m=1e-4)
+    z = h.height[INSIDE][:, use]
+    s = k.weight
+    y = fit.data.y
+    assert s**2 * np.sum((z - z.mean(axis=0)) ** 2) > 3 * np.sum((y - y.mean()) ** 2)
+    acc = _check_joint_ranges(k, fit, z, use, s)
+    assert 2 < acc.sum() < acc.size - 10
+
+
+def test_left_foot_samples_are_t2_rows():
+    # a record of T1 and T2 samples (outputs 0 and 1) from the seed's forces, with its heights:
+    # the joint forces reproduce both ground forces (walk7 run directly)
+    sys7, data, ff, sch, _ = _model()
+    coef = ff.force_coefficients(_truth(1))
+
+    def forces(tn):
+        return harmonics(tn - sch.start, T, NH) @ coef.T
+
+    r = periodic_response(sys7, sch, TAU + sch.start, forces, max_step=STEP)
+    out = (np.arange(TAU.size) % 2).astype(np.intp)
+    y = r.ground_forces[0][np.arange(TAU.size), out]
+    d2 = dataclasses.replace(data, y=y, output=out)
+    fit = fit_motive_forces(sys7, d2, n_harmonics=NH, regularization=1e-8)
+    k = fit_with_kinematics(fit, _heights(1), START)
+    r_k = periodic_response(
+        sys7, sch, TAU + sch.start, lambda tn: harmonics(tn - sch.start, T, NH)
+        @ ff.force_coefficients(k.theta).T, max_step=STEP,
+    )  # fmt: skip
+    got = r_k.ground_forces[0][np.arange(TAU.size), out]
+    assert np.abs(got - y).max() < 1e-6 * np.abs(y - y.mean()).max()
+    assert k.r2_force == pytest.approx(1.0, abs=1e-9)
