@@ -773,3 +773,26 @@ def test_left_foot_samples_are_t2_rows():
     got = r_k.ground_forces[0][np.arange(TAU.size), out]
     assert np.abs(got - y).max() < 1e-6 * np.abs(y - y.mean()).max()
     assert k.r2_force == pytest.approx(1.0, abs=1e-9)
+
+
+def test_body_regression_on_a_schedule_that_starts_later():
+    # the same stride with its heel strike at 0.3 s on the schedule's clock: the instants are
+    # taken from that heel strike (both in the run and in the forces)
+    from biodyn.walking.gait import GaitSchedule
+    from biodyn.walking.motive_forms import channel_patterns
+
+    sys7, _, _, sch0, _ = _model()
+    sch = GaitSchedule(np.asarray(sch0.boundaries) + 0.3, tuple(sch0.supports), T)
+    tau = np.array([0.05, 0.4, 0.9])
+    yg, basis = body_regression(sys7, sch, tau, T, NH, [2, 6])
+    pat = channel_patterns(NH, 7)
+
+    def unit(tn):
+        return harmonics(tn - sch.start, T, NH)[:, 1:2] * pat[1, :, 1][None, :]
+
+    g = periodic_response(sys7, sch, tau + sch.start, None, max_step=STEP).displacement[0]
+    d = periodic_response(sys7, sch, tau + sch.start, unit, max_step=STEP).displacement[0] - g
+    np.testing.assert_allclose(yg, g[:, [2, 6]], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(
+        basis[:, :, 1, 1], d[:, [2, 6]], rtol=1e-7, atol=1e-9 * np.abs(d).max()
+    )
