@@ -702,12 +702,14 @@ def test_the_constraints_of_the_fit_are_kept():
 
 def test_the_force_bound_holds_for_the_joint_fit():
     # heights of a motion that needs 3.5 body weights: the joint forces stop at the 3-body-
-    # weight bound of the fit (on the solver's grid; 241 points here)
+    # weight bound of the fit
     fit = _cached_fit(1)
     bound_bw = fit.max_force_bound_n / fit.body_weight_n
     assert bound_bw == pytest.approx(3.0)
     k = fit_with_kinematics(fit, _heights(2, peak_bw=3.5), START, sigma_height_m=1e-4)
-    assert 0.99 * bound_bw < k.max_force_bw < bound_bw * (1 + 1e-3)
+    # active, and held exactly on the solver's 481-point grid, of which the 241 points of
+    # max_force_bw are every second node (measured 3 - 4e-14)
+    assert k.max_force_bw == pytest.approx(bound_bw, rel=1e-9)
 
 
 def test_two_gaps_in_named_bodies_are_both_said():
