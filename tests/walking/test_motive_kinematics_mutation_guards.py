@@ -496,7 +496,8 @@ def _analysis(starts, n_fits=None):
     fit = _cached_fit(1)
     n = len(starts) if n_fits is None else n_fits
     wins = [SimpleNamespace(start=s) for s in starts]
-    return SimpleNamespace(stride_fits=[fit] * n, windows=wins)
+    # a RecordAnalysis keeps its options (the lead foot among them: right here)
+    return SimpleNamespace(stride_fits=[fit] * n, windows=wins, options={"lead_foot": "right"})
 
 
 def test_record_kinematics_one_stride():
