@@ -84,3 +84,16 @@ def test_a_height_worse_than_its_mean_is_warned():
         "stride 3: the model does not follow the markers (heights R^2 pelvis -0.35, left_leg nan,"
     )
     assert "not a result" in note and "--marker-bodies" in note
+
+
+@pytest.mark.parametrize("call", [record_kinematics, record_kinematics_all])
+def test_an_analysis_that_does_not_say_its_lead_foot_is_a_right_lead(synthetic, call):  # noqa: F811
+    # analyses written before the lead foot was kept: T1 is the right foot, as it always was
+    fit, start = synthetic["fit"], synthetic["start"]
+    h = body_heights(synthetic["markers"])  # the model's own sides
+    analysis = SimpleNamespace(
+        stride_fits=[fit], windows=[SimpleNamespace(start=start)], options={}
+    )
+    out = call(analysis, h)
+    k = out if call is record_kinematics else out.fits[0]
+    assert min(k.r2_heights.values()) > 0.999
