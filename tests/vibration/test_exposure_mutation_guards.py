@@ -1,0 +1,291 @@
+"""Mutation guards of biodyn.vibration.exposure (issue 24): short synthetic records whose exposure
+values are known in closed form, and the result object's layouts against what they document.
+
+Closed forms (ISO 2631-1:1997 6.1-6.3, rectangle rule over whole periods, which is exact for a
+sampled sine with more than four samples per period):
+
+- a sine of amplitude ``A``: ``a_w = g A / sqrt 2`` with ``g = |W(f)|`` (1 unweighted), crest factor
+  ``sqrt 2`` when a sample falls on the crest, ``VDV = g A (3 T / 8)^(1/4)`` (``mean sin^4 = 3/8``);
+- a burst of ``T_b`` seconds in silence, window ``tau >= T_b``: ``MTVV = g A / sqrt 2 sqrt(T_b / tau)``;
+- ``A(8) = a_w sqrt(T_e / 8 h)`` and ``VDV_e = VDV (T_e / T)^(1/4)``.
+
+Every input is built inside its test (mutmut credits only the first test of a module fixture).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import biodyn
+from biodyn.errors import BiodynError, DataFileError
+from biodyn.vibration import exposure as ex
+from biodyn.vibration.weighting import frequency_weighting
+
+
+def _sine(amp=2.0, f=5.0, fs=200.0, seconds=2.0, phase=0.0):
+    t = np.arange(round(seconds * fs)) / fs
+    return t, amp * np.sin(2 * np.pi * f * t + phase)
+
+
+# ---------------------------------------------------------------- metrics
+def test_metrics_of_a_sine_along_either_axis():
+    _, x = _sine()  # 40 samples per period: a sample on every crest
+    two = np.stack([x, 3 * x])  # (2, n): channels along axis 0, time along axis 1
+    a = 2.0
+    np.testing.assert_allclose(ex.rms(two, axis=1), [a / np.sqrt(2), 3 * a / np.sqrt(2)], 1e-12)
+    np.testing.assert_allclose(ex.rms(two.T), [a / np.sqrt(2), 3 * a / np.sqrt(2)], rtol=1e-12)
+    vdv = a * (3 * 2.0 / 8) ** 0.25
+    np.testing.assert_allclose(ex.vdv(two, 200.0, axis=1), [vdv, 3 * vdv], rtol=1e-12)
+    np.testing.assert_allclose(ex.vdv(two.T, 200.0), [vdv, 3 * vdv], rtol=1e-12)
+    np.testing.assert_allclose(ex.crest_factor(two, axis=1), [np.sqrt(2)] * 2, rtol=1e-12)
+    np.testing.assert_allclose(ex.crest_factor(two.T), [np.sqrt(2)] * 2, rtol=1e-12)
+    # a negative crest counts as much as a positive one; silence has crest factor 0 (no 0/0)
+    spike = np.zeros(100)
+    spike[10] = -5.0
+    assert ex.crest_factor(spike) == pytest.approx(5.0 / np.sqrt(25.0 / 100))
+    assert ex.crest_factor(np.zeros(8)) == 0.0
+    np.testing.assert_array_equal(ex.crest_factor(np.zeros((8, 2))), [0.0, 0.0])
+    assert ex.rms([3.0, -3.0]) == 3.0
+
+
+def test_running_rms_of_a_burst_and_its_window():
+    fs, amp = 1000.0, 2.0
+    t = np.arange(3000) / fs
+    burst = np.where((t >= 1.0) & (t < 1.5), amp * np.sin(2 * np.pi * 20.0 * t), 0.0)
+    run = ex.running_rms(burst, fs)  # tau = 1 s: 1000 samples, n - N + 1 values
+    assert run.shape == (2001,)
+    assert run.max() == pytest.approx(amp / 2, rel=1e-9)  # sqrt(A^2 / 2 * 0.5 s / 1 s)
+    assert run[0] == 0.0 and run[-1] == 0.0  # [0, 1) s and [2, 3) s hold no burst
+    # the first value is the window ending at the 1000th sample, the last one ends the record
+    assert ex.running_rms(np.r_[np.ones(1000), np.zeros(10)], fs)[0] == pytest.approx(1.0)
+    assert ex.running_rms(np.r_[np.zeros(10), np.ones(1000)], fs)[-1] == pytest.approx(1.0)
+    assert ex.running_rms(burst, fs, tau_s=0.25).max() == pytest.approx(amp / np.sqrt(2), 1e-9)
+    assert ex.running_rms(burst, fs, tau_s=2.0).max() == pytest.approx(amp / np.sqrt(8), 1e-9)
+    # along another axis, and a window of exactly the record: one value
+    both = np.stack([burst, 2 * burst])
+    got = ex.running_rms(both, fs, axis=1)
+    assert got.shape == (2, 2001)
+    np.testing.assert_allclose(got.max(axis=1), [amp / 2, amp], rtol=1e-9)
+    assert ex.running_rms(np.full(1000, 3.0), fs).tolist() == pytest.approx([3.0])
+
+
+def test_running_rms_refuses_a_window_it_cannot_form():
+    with pytest.raises(BiodynError) as exc:
+        ex.running_rms(np.ones(100), 1000.0, tau_s=0.0004)
+    assert str(exc.value) == "running r.m.s. window of 0.0004 s is shorter than one sample"
+    ex.running_rms(np.ones(100), 1000.0, tau_s=0.0006)  # rounds to one sample: allowed
+    with pytest.raises(BiodynError) as exc:
+        ex.running_rms(np.ones(999), 1000.0)
+    assert str(exc.value) == ("the record (0.999 s) is shorter than the running r.m.s. window "
+                              "(1 s); give a longer record")  # fmt: skip
+    assert ex.running_rms(np.ones(1000), 1000.0).shape == (1,)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, np.nan, np.inf])
+def test_daily_exposure_closed_form_and_refusals(bad):
+    np.testing.assert_allclose(ex.daily_exposure([1.0, 2.0], 2.0), [0.5, 1.0], rtol=1e-15)
+    assert ex.daily_exposure(0.8, 8.0) == pytest.approx(0.8)
+    assert ex.daily_exposure(1.0, 32.0) == pytest.approx(2.0)
+    with pytest.raises(BiodynError) as exc:
+        ex.daily_exposure(1.0, bad)
+    assert str(exc.value) == f"exposure duration must be a positive number of hours; got {bad!r}"
+
+
+# ---------------------------------------------------------------- the exposure of a model
+def _fas7():
+    return biodyn.models.fas7()
+
+
+def test_plate_values_of_a_sine_in_closed_form():
+    fs, f, amp, seconds = 400.0, 8.0, 1.5, 4.0
+    _, x = _sine(amp, f, fs, seconds, phase=np.pi / 2)  # a sample on the crest at t = 0
+    rec = ex.AccelerationRecord.from_array(x, fs)
+    g = abs(complex(frequency_weighting("Wk", f)))
+    res = ex.exposure(_fas7(), rec, "beta", duration_h=2.0)  # Wk and fft by default
+    assert res.weighting == "Wk" and res.method == "fft" and res.locations[0] == "plate"
+    assert res.rms_ms2[0] == pytest.approx(g * amp / np.sqrt(2), rel=1e-9)
+    assert res.mtvv_ms2[0] == pytest.approx(g * amp / np.sqrt(2), rel=1e-9)
+    assert res.vdv_ms175[0] == pytest.approx(g * amp * (3 * seconds / 8) ** 0.25, rel=1e-9)
+    # the weighting's phase moves the crest between samples: 50 samples per period put the
+    # highest sample within pi / 50 of it, so sqrt 2 cos(pi / 50) <= crest <= sqrt 2
+    assert np.sqrt(2) * np.cos(np.pi / 50) <= res.crest_factor[0] <= np.sqrt(2) * (1 + 1e-12)
+    assert res.a8_ms2[0] == pytest.approx(g * amp / np.sqrt(2) / 2, rel=1e-9)
+    vdv_e = g * amp * (3 * seconds / 8) ** 0.25 * (2.0 * 3600 / seconds) ** 0.25
+    assert res.vdv_exposure_ms175[0] == pytest.approx(vdv_e, rel=1e-9)
+    assert res.exposure_duration_h == 2.0 and res.duration_s == pytest.approx(seconds)
+    np.testing.assert_allclose(res.a8_ms2, res.rms_ms2 / 2, rtol=1e-12)
+    np.testing.assert_array_equal(res.time_s, rec.time_s)
+    assert res.weighted_ms2.shape == (x.size, len(res.locations))
+    assert res.rms_ms2[0] == pytest.approx(ex.rms(res.weighted_ms2[:, 0]), rel=1e-12)
+    # unweighted: the sine itself, by any spelling of "none"
+    for name in ("none", "unweighted", "None", "UNWEIGHTED"):
+        raw = ex.exposure(_fas7(), x, "beta", fs_hz=fs, weighting=name)
+        assert raw.weighting == "none" and raw.method == "none"
+        assert raw.rms_ms2[0] == pytest.approx(amp / np.sqrt(2), rel=1e-12)
+        assert raw.a8_ms2 is None and raw.vdv_exposure_ms175 is None
+    # a weighting by any accepted spelling is stored under its name; the filter is the meter's
+    assert ex.exposure(_fas7(), rec, "beta", weighting="w_k").weighting == "Wk"
+    filt = ex.exposure(_fas7(), rec, "beta", method="filter")
+    assert filt.method == "filter"
+    assert filt.rms_ms2[0] == pytest.approx(g * amp / np.sqrt(2), rel=0.03)  # start transient
+
+
+def test_mtvv_window_is_passed_through():
+    fs = 400.0
+    t = np.arange(round(4 * fs)) / fs
+    burst = np.where((t >= 1.0) & (t < 1.5), 2.0 * np.sin(2 * np.pi * 10.0 * t), 0.0)
+    one = ex.exposure(_fas7(), burst, "alpha", fs_hz=fs, weighting="none")
+    two = ex.exposure(_fas7(), burst, "alpha", fs_hz=fs, weighting="none", tau_s=2.0)
+    assert one.mtvv_ms2[0] == pytest.approx(1.0, rel=1e-9)  # A / 2 for a 0.5 s burst, tau 1 s
+    assert two.mtvv_ms2[0] == pytest.approx(2.0 / np.sqrt(8), rel=1e-9)
+
+
+def test_locations_follow_the_transmissibility_in_steady_state():
+    # 10 s of a 10 Hz sine: after the start transient the foot locations move with |T(10 Hz)|
+    fs, f = 500.0, 10.0
+    _, x = _sine(1.0, f, fs, 10.0)
+    model = _fas7()
+    resp = ex.foot_acceleration(model, x, "alpha", fs_hz=fs)
+    t = abs(biodyn.frequency_response(model, [f], "alpha").transmissibility[0])
+    tail = resp.acceleration_ms2[-int(2 * fs) :, 1:]  # the last 2 s (20 periods)
+    np.testing.assert_allclose(ex.rms(tail), t / np.sqrt(2), rtol=2e-3)
+    assert resp.locations == ("plate", *model.output_names)
+    np.testing.assert_array_equal(resp.acceleration_ms2[:, 0], x)
+    assert resp.fs_hz == fs and resp.model_name == "fas7"
+    one = ex.foot_acceleration(model, x, "alpha", fs_hz=fs, oversample=1)
+    np.testing.assert_array_equal(one.acceleration_ms2[:, 0], x)
+    # the plain hold on the record's samples: within its sinc^2 error at 10 Hz / 500 Hz
+    np.testing.assert_allclose(ex.rms(one.acceleration_ms2[-1000:, 1:]), t / np.sqrt(2),
+                               rtol=2e-3)  # fmt: skip
+    sub = ex.foot_acceleration(model, x, "alpha", fs_hz=fs, locations=("toes", "rearfoot"))
+    assert sub.locations == ("plate", "toes", "rearfoot")
+    np.testing.assert_allclose(sub.location("toes"), resp.location("toes"), rtol=1e-10, atol=1e-12)
+    with pytest.raises(BiodynError) as exc:
+        resp.location("knee")
+    assert str(exc.value) == f"unknown location 'knee'; known: {', '.join(resp.locations)}"
+
+
+@pytest.mark.parametrize("bad", [0, -1, 2.0, "4", None])
+def test_oversample_must_be_a_positive_integer(bad):
+    with pytest.raises(BiodynError) as exc:
+        ex.foot_acceleration(_fas7(), np.zeros(50), "alpha", fs_hz=100.0, oversample=bad)
+    assert str(exc.value) == f"oversample must be a positive integer; got {bad!r}"
+
+
+def test_a_model_without_one_plate_and_outputs_is_refused():
+    walk = biodyn.models.get("walk7")
+    with pytest.raises(BiodynError) as exc:
+        ex.foot_acceleration(walk, np.zeros(50), fs_hz=100.0)
+    assert str(exc.value) == (
+        f"model walk7 is not a base-excited model with measurement points (it has "
+        f"{len(walk.base_names)} bases and {len(walk.outputs)} outputs); exposure needs one "
+        "vibrating plate and outputs, as fas7"
+    )
+    with pytest.raises(BiodynError) as exc:
+        ex.exposure(_fas7(), np.zeros(50))
+    assert str(exc.value) == "give fs_hz (sample rate) with an acceleration array"
+
+
+def test_non_finite_values_name_the_unit():
+    x = np.full(2000, 1e100)
+    x[::2] = -1e100
+    with pytest.raises(DataFileError) as exc:
+        ex.exposure(_fas7(), x, "alpha", fs_hz=1000.0, weighting="none")
+    msg = str(exc.value)
+    assert msg.startswith("the exposure values (vdv_ms175) are not finite: the record reaches "
+                          "1e+100 m/s^2, beyond what double precision can square; check the "
+                          "unit")  # fmt: skip
+
+
+def test_params_label_names_the_set():
+    _, x = _sine(1.0, 10.0, 200.0, 1.0)
+    m = _fas7()
+    assert ex.exposure(m, x, "beta", fs_hz=200.0).params_label == "beta"
+    assert ex.exposure(m, x, fs_hz=200.0).params_label == m.default_set
+    assert ex.exposure(m, x, np.asarray(m.parameters("beta")), fs_hz=200.0).params_label == "custom"
+    assert ex.exposure(m, x, "beta", fs_hz=200.0, params_label="mine").params_label == "mine"
+    r = ex.exposure(m, x, "beta", fs_hz=200.0)
+    assert r.model_name == "fas7" and r.record_source == ex._as_record(x, 200.0).source
+
+
+def test_recurrence_routes_agree_with_the_loop_written_out():
+    # a defective (Jordan) Ad: no eigenvector basis, so "auto" must take the loop
+    ad = np.array([[0.9, 1.0], [0.0, 0.9]])
+    bd = np.array([0.0, 1.0])
+    cd = np.array([[1.0, 0.0], [0.0, 2.0]])
+    dd = np.array([0.5, 0.0])
+    u = np.random.default_rng(1).normal(size=60)
+    x, want = np.zeros(2), []
+    for uk in u:
+        want.append(cd @ x + dd * uk)
+        x = ad @ x + bd * uk
+    want = np.array(want)
+    np.testing.assert_allclose(ex._recurrence(ad, bd, cd, dd, u), want, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(ex._recurrence(ad, bd, cd, dd, u, method="loop"), want, 1e-12,
+                               1e-12)  # fmt: skip
+    # a diagonalizable Ad: the modal route gives the same numbers
+    ad2 = np.array([[0.5, 0.2], [-0.1, 0.7]])
+    x, want2 = np.zeros(2), []
+    for uk in u:
+        want2.append(cd @ x + dd * uk)
+        x = ad2 @ x + bd * uk
+    for method in ("auto", "modal"):
+        got = ex._recurrence(ad2, bd, cd, dd, u, method=method)
+        np.testing.assert_allclose(got, np.array(want2), rtol=1e-10, atol=1e-12)
+    with pytest.raises(BiodynError) as exc:
+        ex._recurrence(ad, bd, cd, dd, u, method="exact")
+    assert str(exc.value) == "method must be 'auto', 'modal' or 'loop'; got 'exact'"
+
+
+# ---------------------------------------------------------------- records
+def test_synthetic_record_is_noise_plus_the_documented_tones():
+    rec = ex.synthetic_plate_record(duration_s=4.0, fs_hz=500.0, seed=3)
+    n = 2000
+    assert rec.fs_hz == 500.0 and rec.time_s.shape == (n,) and rec.acceleration_ms2.shape == (n,)
+    np.testing.assert_allclose(rec.time_s, np.arange(n) / 500.0, rtol=0, atol=1e-15)
+    t = rec.time_s
+    envelope = 0.5 * (1 - np.cos(2 * np.pi * 0.5 * t))  # on/off bursts at 0.5 Hz
+    tone = envelope * (1.5 * np.sin(2 * np.pi * 40 * t) + 0.5 * np.sin(2 * np.pi * 80 * t + 0.3))
+    noise = rec.acceleration_ms2 - tone
+    assert ex.rms(noise) == pytest.approx(1.0, rel=1e-12)  # scaled to 1.0 m/s^2 r.m.s.
+    spec = np.abs(np.fft.rfft(noise)) ** 2
+    f = np.fft.rfftfreq(n, 1 / 500.0)
+    # band-passed to 5-200 Hz (4th order, zero phase: 48 dB per octave beyond the corners)
+    assert spec[(f < 2.5) | (f > 235.0)].sum() < 0.01 * spec.sum()
+    assert spec[(f > 10.0) & (f < 150.0)].sum() > 0.6 * spec.sum()
+    assert rec.source == ("SYNTHETIC plate acceleration (not measured): biodyn.vibration.exposure."
+                          "synthetic_plate_record(duration_s=4, fs_hz=500, seed=3)")  # fmt: skip
+    again = ex.synthetic_plate_record(duration_s=4.0, fs_hz=500.0, seed=3)
+    np.testing.assert_array_equal(again.acceleration_ms2, rec.acceleration_ms2)
+    other = ex.synthetic_plate_record(duration_s=4.0, fs_hz=500.0, seed=4)
+    assert not np.allclose(other.acceleration_ms2, rec.acceleration_ms2)
+    default = ex.synthetic_plate_record()
+    assert default.acceleration_ms2.size == 10_000 and default.fs_hz == 1000.0
+    assert default.source.endswith("(duration_s=10, fs_hz=1000, seed=2020)")
+
+
+def test_write_acceleration_text_and_round_trip(tmp_path):
+    t = np.arange(4) / 100.0
+    rec = ex.AccelerationRecord(t, np.array([0.0, 1.25, -2.5, 1 / 3]), 100.0, "test")
+    p = tmp_path / "a.csv"
+    ex.write_acceleration(p, rec, header="line one\n\nline two")
+    assert p.read_text(encoding="utf-8") == (
+        "# line one\n# line two\ntime_s,acceleration_ms2\n0.000000,0\n0.010000,1.25\n"
+        "0.020000,-2.5\n0.030000,0.333333\n"
+    )
+    back = ex.read_acceleration(p)
+    np.testing.assert_allclose(back.acceleration_ms2, rec.acceleration_ms2, atol=1e-6)
+    ex.write_acceleration(p, rec)
+    assert p.read_text(encoding="utf-8").startswith("time_s,acceleration_ms2\n0.000000,0\n")
+
+
+def test_example_record_is_the_shipped_file():
+    from biodyn.data import data_path
+
+    rec = ex.example_record()
+    assert rec.source == "SYNTHETIC example record biodyn/data/plate_acceleration_synthetic.csv"
+    assert ex.EXAMPLE_FILE == "plate_acceleration_synthetic.csv"
+    raw = ex.read_acceleration(data_path(ex.EXAMPLE_FILE))
+    np.testing.assert_array_equal(rec.acceleration_ms2, raw.acceleration_ms2)
+    assert rec.sha256 == raw.sha256
