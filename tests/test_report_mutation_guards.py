@@ -594,3 +594,207 @@ def test_montecarlo_section_defaults_and_seed(figures):
     figures.clear()
     report._montecarlo_section(_st(params=("beta",), frequency=(5.0, 10.0, 5.0)))
     assert [alt for _, alt in figures] == ["fas7 beta: 100 Monte Carlo draws"]
+
+
+class _Stop(Exception):
+    """Raised by a spy once it has recorded the call (the long computation is not run)."""
+
+
+def _spy(monkeypatch, module, name, *, stop=False):
+    """Record every call of ``module.name`` (and its result), optionally stopping there."""
+    calls: list[dict] = []
+    real = getattr(module, name)
+
+    def spy(*args, **kwargs):
+        calls.append({"args": args, "kwargs": kwargs})
+        if stop:
+            raise _Stop
+        calls[-1]["result"] = out = real(*args, **kwargs)
+        return out
+
+    monkeypatch.setattr(module, name, spy)
+    return calls
+
+
+def test_fit_section_documented_defaults(tmp_path, monkeypatch, figures):
+    import biodyn.fitting.identification as ident
+
+    calls = _spy(monkeypatch, ident, "fit", stop=True)
+    curves = data_path("fas7_synthetic_beta.csv")
+    st = _st(params=("beta",), seed=2, fit={"data": str(curves)})
+    with pytest.raises(_Stop):
+        report._fit_section(st)
+    kw = calls[0]["kwargs"]
+    assert calls[0]["args"][0] is st.model and calls[0]["args"][2] == "alpha"
+    assert kw["start"] is st.sets[0] and kw["seed"] == 2
+    assert (kw["maxiter"], kw["popsize"], kw["ls_max_nfev"]) == (30, 4, 60)
+    digest = hashlib.sha256(curves.read_bytes()).hexdigest()
+    assert st.provenance[-2] == ("fit data", f"{curves} sha256 {digest}")
+    assert st.provenance[-1] == (
+        "fit settings",
+        "start beta, seed 2, weights alpha, maxiter 30, popsize 4, ls_max_nfev 60",
+    )
+    with pytest.raises(BiodynError) as exc:
+        report._fit_section(_st(params=("beta",)))
+    assert str(exc.value) == "the fit section needs [fit] data = 'curves.csv'"
+
+
+def test_fit_section_runs_the_fit_it_states(tmp_path, monkeypatch, figures):
+    import biodyn.fitting.identification as ident
+
+    (tmp_path / "c.csv").write_bytes(data_path("fas7_synthetic_beta.csv").read_bytes())
+    conf = _write(tmp_path, "[report]\n", "s.toml")
+    budget = {"maxiter": 1, "popsize": 2, "ls_max_nfev": 2}
+    calls = _spy(monkeypatch, ident, "fit")
+    st = _st(params=("beta",), seed=5, fit={"data": "c.csv", "weights": "beta", **budget},
+             config_file=str(conf), base_dir=str(tmp_path))  # fmt: skip
+    body = report._fit_section(st)
+    kw = calls[0]["kwargs"]
+    assert calls[0]["args"][2] == "beta" and kw["seed"] == 5
+    assert {k: kw[k] for k in budget} == budget
+    assert st.provenance[-1][1] == (
+        "start beta, seed 5, weights beta, maxiter 1, popsize 2, ls_max_nfev 2"
+    )
+    assert st.provenance[-2][1].startswith(f"{tmp_path / 'c.csv'} sha256 ")
+    assert body[0] == "<h2>Fit</h2>"
+    assert body[1] == (
+        "<p>Fit of fas7 to the SYNTHETIC curves of c.csv, started from beta (differential "
+        "evolution seeded with 5, then least squares).</p>"
+    )
+    assert [alt for _, alt in figures] == ["fas7: fit to c.csv (SYNTHETIC curves)"]
+    assert body[-1] == report._pre(calls[0]["result"].summary())
+
+
+def test_walking_section_documented_defaults(monkeypatch, figures):
+    import biodyn.walking.api as wapi
+    from biodyn.data import walking_grf_path
+
+    calls = _spy(monkeypatch, wapi, "fit_motive_forces", stop=True)
+    st = _st(params=("alpha",))
+    with pytest.raises(_Stop):
+        report._walking_section(st)
+    assert calls[0]["kwargs"] == {"max_strides": 3, "form": "fourier", "whole_record": True}
+    grf = calls[0]["args"][0]
+    path = walking_grf_path()
+    digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    assert st.provenance[-2] == ("walking record", f"{path} sha256 {digest}")
+    assert st.provenance[-1] == (
+        "walking fit settings",
+        "time_column 1, force_column 2, max_strides 3, form fourier, whole_record True "
+        "(columns counted from 1)",
+    )
+    ref = wapi.read_grf(path, time_column=1, force_column=2)
+    np.testing.assert_array_equal(np.asarray(grf.force), np.asarray(ref.force))
+
+
+def test_walking_section_of_one_stride(tmp_path, monkeypatch, figures):
+    import json as _json
+
+    import biodyn.walking.api as wapi
+    from biodyn.data import walking_grf_path
+
+    # the shipped record with its columns swapped: the column options must be passed on
+    rows = Path(walking_grf_path()).read_text(encoding="utf-8").splitlines()
+    out = []
+    for line in rows:
+        cells = line.split(",")
+        out.append(line if line.startswith("#") or len(cells) < 2 else
+                   ",".join([cells[1], cells[0], *cells[2:]]))  # fmt: skip
+    (tmp_path / "g.csv").write_text("\n".join(out) + "\n", encoding="utf-8")
+    conf = _write(tmp_path, "[report]\n", "s.toml")
+    calls = _spy(monkeypatch, wapi, "fit_motive_forces")
+    wk = {"record": "g.csv", "max_strides": 1, "whole_record": False, "window": [534, 538.5],
+          "time_column": 2, "force_column": 1, "form": "fourier"}  # fmt: skip
+    st = _st(params=("alpha",), walking=wk, config_file=str(conf), base_dir=str(tmp_path))
+    body = report._walking_section(st)
+    kw = calls[0]["kwargs"]
+    assert kw == {"max_strides": 1, "form": "fourier", "whole_record": False,
+                  "window": (534.0, 538.5)}  # fmt: skip
+    assert all(type(x) is float for x in kw["window"])
+    ref = wapi.read_grf(walking_grf_path())
+    got = calls[0]["args"][0]
+    np.testing.assert_allclose(np.asarray(got.force), np.asarray(ref.force))
+    assert st.provenance[-1][1] == (
+        "time_column 2, force_column 1, max_strides 1, form fourier, whole_record False, "
+        "window (534.0, 538.5) (columns counted from 1)"
+    )
+    assert body[0] == "<h2>Walking fit</h2>"
+    assert body[1] == (
+        "<p>walk7's motive forces fitted stride by stride to the measured vertical force of "
+        "g.csv (our fit; see docs/motive_forces.md).</p>"
+    )
+    assert [alt for _, alt in figures] == [
+        "walk7: measured and simulated T1, first stride of g.csv",
+        "walk7: motive forces of the first stride of g.csv",
+        "walk7: per-stride fit to g.csv",
+    ]
+    data = calls[0]["result"].to_dict()
+    table = body[-2]
+    assert _caption(table) == "walk7 motive-force fit to g.csv (ours; biodyn motive-forces --json)"
+    assert _header(table) == ["quantity", "value"]
+    labels = {"n_strides": "strides fitted", "r2": "R^2 (median over strides)",
+              "rms_error_n": "RMS error (N, median)", "period_s": "stride period (s, median)",
+              "next_stride_r2": "next-stride prediction R^2 (median)",
+              "max_motive_force_over_body_weight": "largest motive force (body weights)",
+              "body_mass_kg": "body mass of the model (kg)"}  # fmt: skip
+    want = []
+    for k, label in labels.items():
+        if data.get(k) is not None:
+            v = data[k]
+            want.append([label, f"{v:.4g}" if isinstance(v, float) else str(v)])
+    assert _rows(table) == want and want[0] == ["strides fitted", "1"]
+    assert body[-1] == report._pre(_json.dumps(data, indent=1, default=float))
+
+
+@pytest.mark.parametrize("window", [(1.0,), "ab", 5.0])
+def test_walking_section_refuses_a_bad_window_and_a_missing_record(tmp_path, window, figures):
+    st = _st(params=("alpha",), walking={"window": window})
+    with pytest.raises(BiodynError) as exc:
+        report._walking_section(st)
+    assert str(exc.value) == f"[walking] window must be [t0, t1] in seconds; got {window!r}"
+    conf = _write(tmp_path, "[report]\n", "s.toml")
+    st = _st(params=("alpha",), walking={"record": "none.csv"}, config_file=str(conf),
+             base_dir=str(tmp_path))  # fmt: skip
+    with pytest.raises(BiodynError) as exc:
+        report._walking_section(st)
+    assert (
+        str(exc.value)
+        == f"[walking] record {tmp_path / 'none.csv'} does not exist; give a force file"
+    )
+
+
+# ---------------------------------------------------------------- the page
+def test_build_report_runs_the_sections_asked_for_in_page_order(monkeypatch, figures):
+    order: list[str] = []
+    for name in list(report._BUILDERS):
+        monkeypatch.setitem(report._BUILDERS, name,
+                            lambda st, n=name: order.append(n) or [f"<h2>{n}</h2>"])  # fmt: skip
+    cfg = report.ReportConfig(params=("alpha", "beta"), frequency=F,
+                              sections=("modes", "model", "layer"))  # fmt: skip
+    page = report.build_report(cfg, command_line="cl")
+    # no [layer] table: the layer section is skipped even when named
+    assert order == ["model", "modes"]
+    assert "<title>fas7 study: alpha, beta</title>" in page
+    assert page.index("<h2>model</h2>") < page.index("<h2>modes</h2>")
+    assert "<td>cl</td>" in page
+    order.clear()
+    cfg = report.ReportConfig(title="T", params=("beta",), frequency=F, layer=(5e4, 200.0, 0.5),
+                              sections=report.SECTIONS)  # fmt: skip
+    page = report.build_report(cfg)
+    assert order == list(report.SECTIONS) and "<title>T</title>" in page
+    assert "<td>(Python API)</td>" in page
+
+
+def test_write_report_checks_the_target_first_then_writes_the_page(tmp_path, monkeypatch, figures):
+    from biodyn.errors import OutputError
+
+    built = _spy(monkeypatch, report, "build_report")
+    cfg = report.ReportConfig(params=("beta",), frequency=F, sections=("modes",))
+    with pytest.raises(OutputError):
+        report.write_report(tmp_path / "missing" / "r.html", cfg)
+    assert built == []  # refused before the (long) build
+    out = report.write_report(tmp_path / "r.html", cfg, command_line="biodyn report x")
+    assert out == tmp_path / "r.html"
+    assert built[0]["kwargs"] == {"command_line": "biodyn report x"}
+    assert out.read_text(encoding="utf-8") == built[0]["result"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.html"]  # no temporary left
