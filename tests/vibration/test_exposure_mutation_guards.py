@@ -289,3 +289,157 @@ def test_example_record_is_the_shipped_file():
     raw = ex.read_acceleration(data_path(ex.EXAMPLE_FILE))
     np.testing.assert_array_equal(rec.acceleration_ms2, raw.acceleration_ms2)
     assert rec.sha256 == raw.sha256
+
+
+# ---------------------------------------------------------------- the result object
+def _result(daily=True, plate=1.0, source="data/rec_synthetic.csv: made here"):
+    """A result built by hand: plate, heel and toes, numbers chosen to read back."""
+    locs = ("plate", "heel", "toes")
+    return ex.ExposureResult(
+        weighting="Wk",
+        method="fft",
+        locations=locs,
+        rms_ms2=np.array([plate, 0.5, 2.0]),
+        mtvv_ms2=np.array([1.5, 0.75, 3.0]),
+        vdv_ms175=np.array([2.0, 1.0, 4.0]),
+        crest_factor=np.array([1.25, 2.5, 3.75]),
+        duration_s=4.0,
+        exposure_duration_h=2.0 if daily else None,
+        a8_ms2=np.array([plate, 0.5, 2.0]) / 2 if daily else None,
+        vdv_exposure_ms175=np.array([20.0, 10.0, 40.0]) if daily else None,
+        time_s=np.arange(3) / 10.0,
+        weighted_ms2=np.zeros((3, 3)),
+        model_name="fas7",
+        params_label="beta",
+        record_source=source,
+    )
+
+
+def test_to_dict_is_the_documented_json_layout():
+    d = _result().to_dict()
+    assert list(d) == ["weighting", "method", "model", "params", "record", "duration_s",
+                       "exposure_duration_h", "plate", "locations"]  # fmt: skip
+    assert (d["weighting"], d["method"], d["model"], d["params"]) == ("Wk", "fft", "fas7", "beta")
+    assert d["record"] == "data/rec_synthetic.csv: made here"
+    assert d["duration_s"] == 4.0 and d["exposure_duration_h"] == 2.0
+    assert d["plate"] == {"rms_ms2": 1.0, "vdv_ms175": 2.0, "mtvv_ms2": 1.5, "crest_factor": 1.25,
+                          "rms_over_plate": 1.0, "a8_ms2": 0.5, "vdv_exposure_ms175": 20.0}  # fmt: skip
+    assert list(d["locations"]) == ["heel", "toes"]
+    assert d["locations"]["toes"] == {"rms_ms2": 2.0, "vdv_ms175": 4.0, "mtvv_ms2": 3.0,
+                                      "crest_factor": 3.75, "rms_over_plate": 2.0,
+                                      "a8_ms2": 1.0, "vdv_exposure_ms175": 40.0}  # fmt: skip
+    plain = _result(daily=False).to_dict()
+    assert "a8_ms2" not in plain["plate"] and plain["exposure_duration_h"] is None
+    # a silent plate: the ratio is 0, not a division by zero
+    assert _result(plate=0.0).to_dict()["locations"]["heel"]["rms_over_plate"] == 0.0
+    assert all(type(v) is float for v in d["plate"].values())
+
+
+def test_summary_repr_and_rows_read_the_numbers():
+    r = _result()
+    lines = r.summary().splitlines()
+    assert lines[0] == "exposure of fas7 (beta) to data/rec_synthetic.csv: made here"
+    assert lines[1] == "weighting Wk (fft), record 4 s, daily exposure 2 h"
+    assert lines[2] == ("location        a_w m/s2   MTVV m/s2  VDV m/s1.75  crest  a_w/plate"
+                        "   A(8) m/s2")  # fmt: skip
+    assert lines[4] == (f"{'heel':<14s} {0.5:10.4g} {0.75:11.4g} {1.0:12.4g} {2.5:6.2f} "
+                        f"{0.5:10.3f} {0.25:11.4g}")  # fmt: skip
+    assert len(lines) == 6 and lines[5].startswith("toes ")
+    plain = _result(daily=False).summary().splitlines()
+    assert plain[1] == "weighting Wk (fft), record 4 s" and not plain[2].endswith("A(8) m/s2")
+    assert plain[3] == (f"{'plate':<14s} {1.0:10.4g} {1.5:11.4g} {2.0:12.4g} {1.25:6.2f} "
+                        f"{1.0:10.3f}")  # fmt: skip
+    # the highest location other than the plate
+    assert repr(r) == "<ExposureResult fas7 Wk: plate a_w 1 m/s2, highest toes 2 m/s2>"
+    one = ex.ExposureResult(**{**vars(_result(daily=False)), "locations": ("plate",),
+                               "rms_ms2": np.array([0.3])})  # fmt: skip
+    assert repr(one) == "<ExposureResult fas7 Wk: plate a_w 0.3 m/s2, highest plate 0.3 m/s2>"
+    assert r._title() == "ExposureResult fas7 beta (Wk)"
+    rows = r._summary_rows()
+    assert rows[0] == ("record", "data/rec_synthetic.csv: made here (4 s)")
+    assert rows[2] == ("heel", "a_w 0.5 m/s2, MTVV 0.75 m/s2, VDV 1 m/s1.75, A(8) 0.25 m/s2")
+    assert _result(daily=False)._summary_rows()[3] == (
+        "toes",
+        "a_w 2 m/s2, MTVV 3 m/s2, VDV 4 m/s1.75",
+    )
+
+
+def test_table_round_trip_keeps_values_and_attrs():
+    pytest.importorskip("pandas")
+    for daily in (True, False):
+        r = _result(daily=daily)
+        df = r.to_pandas()
+        assert list(df.columns) == ["location", "rms_ms2", "mtvv_ms2", "vdv_ms175",
+                                    "crest_factor", "a8_ms2", "vdv_exposure_ms175"]  # fmt: skip
+        assert df["location"].tolist() == ["plate", "heel", "toes"]
+        assert df.attrs == {"weighting": "Wk", "method": "fft", "duration_s": 4.0,
+                            "exposure_duration_h": 2.0 if daily else None, "model_name": "fas7",
+                            "params_label": "beta",
+                            "record_source": "data/rec_synthetic.csv: made here"}  # fmt: skip
+        if not daily:
+            assert df["a8_ms2"].isna().all() and df["vdv_exposure_ms175"].isna().all()
+        back = ex.ExposureResult.from_pandas(df)
+        for name in ("rms_ms2", "mtvv_ms2", "vdv_ms175", "crest_factor"):
+            np.testing.assert_array_equal(getattr(back, name), getattr(r, name))
+        if daily:
+            np.testing.assert_array_equal(back.a8_ms2, r.a8_ms2)
+            np.testing.assert_array_equal(back.vdv_exposure_ms175, r.vdv_exposure_ms175)
+        else:
+            assert back.a8_ms2 is None and back.vdv_exposure_ms175 is None
+        assert back.to_dict() == r.to_dict()
+        assert back.time_s.shape == (0,) and back.weighted_ms2.shape == (0, 3)
+    # a table without attrs: empty provenance, NaN duration
+    df = _result().to_pandas()
+    df.attrs.clear()
+    bare = ex.ExposureResult.from_pandas(df)
+    assert (bare.weighting, bare.method, bare.model_name, bare.params_label, bare.record_source) \
+        == ("", "", "", "", "")  # fmt: skip
+    assert np.isnan(bare.duration_s) and bare.a8_ms2 is None
+
+
+def test_plot_title_names_the_record_and_says_synthetic():
+    import matplotlib.pyplot as plt
+
+    p = _result().plot()
+    ax = p.ax
+    assert ax.get_title() == "fas7 beta: exposure to rec_synthetic.csv (SYNTHETIC record)"
+    assert ax.get_ylabel() == "Wk-weighted acceleration (m/s$^2$)"
+    bars = {c.get_label(): [b.get_height() for b in c.patches] for c in ax.containers}
+    assert bars == {"$a_w$ (r.m.s.)": [1.0, 0.5, 2.0], "MTVV (1 s)": [1.5, 0.75, 3.0]}
+    widths = [b.get_width() for c in ax.containers for b in c.patches]
+    centres = [[b.get_x() + b.get_width() / 2 for b in c.patches] for c in ax.containers]
+    np.testing.assert_allclose(widths, 0.4, rtol=1e-12)
+    np.testing.assert_allclose(centres, [[-0.2, 0.8, 1.8], [0.2, 1.2, 2.2]], atol=1e-12)
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["plate", "heel", "toes"]
+    assert p.figure.get_size_inches().tolist() == [7.0, 3.6]
+    assert ax.get_legend().get_texts()[0].get_fontsize() == 8
+    assert ax.title.get_fontsize() == 9
+    plt.close(p.figure)
+    measured = _result(source="/data/plate.csv")
+    p = measured.plot(label="run")
+    assert p.ax.get_title() == "fas7 run: exposure to plate.csv"
+    plt.close(p.figure)
+    p = _result(source="").plot()
+    assert p.ax.get_title() == "fas7 beta: exposure to record"
+    plt.close(p.figure)
+
+
+def test_compare_names_the_sets():
+    import matplotlib.pyplot as plt
+
+    a, b = _result(), _result(plate=2.0)
+    named = a._named_sets(b)
+    assert [n for n, _ in named] == ["beta", "beta"] and named[1][1] is b
+    unlabelled = ex.ExposureResult(**{**vars(b), "params_label": ""})
+    assert [n for n, _ in unlabelled._named_sets([a, unlabelled])] == ["model", "beta", "set 2"]
+    assert [n for n, _ in a._named_sets({"soft": b, 3: b})] == ["beta", "soft", "3"]
+    with pytest.raises(BiodynError) as exc:
+        a._named_sets([b, 1.0])
+    assert str(exc.value) == "compare takes ExposureResult objects; got float"
+    p = a.plot(compare={"soft": b}, label="x")
+    assert len(p.axes) == 2
+    plt.close(p.figure)
+    fig, ax = plt.subplots()
+    p = a.plot(ax=ax, compare=[b])
+    assert p.axes == (ax,)
+    plt.close(fig)
