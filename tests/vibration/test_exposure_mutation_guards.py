@@ -443,3 +443,22 @@ def test_compare_names_the_sets():
     p = a.plot(ax=ax, compare=[b])
     assert p.axes == (ax,)
     plt.close(fig)
+
+
+def test_histories_and_values_as_tables():
+    pytest.importorskip("pandas")
+    xr = pytest.importorskip("xarray")
+    x = np.sin(2 * np.pi * 5.0 * np.arange(200) / 100.0)
+    r = ex.foot_acceleration(_fas7(), x, "alpha", fs_hz=100.0, locations=("toes",))
+    df = r.to_pandas()
+    assert df.columns.tolist() == ["time_s", "plate_ms2", "toes_ms2"]
+    np.testing.assert_array_equal(df["plate_ms2"], x)
+    np.testing.assert_array_equal(df["toes_ms2"], r.location("toes"))
+    ds = r.to_xarray()
+    assert isinstance(ds, xr.Dataset) and ds["acceleration"].dims == ("time", "location")
+    np.testing.assert_array_equal(ds["acceleration"].sel(location="toes"), r.location("toes"))
+    e = ex.exposure(_fas7(), x, "alpha", fs_hz=100.0, weighting="none")
+    ds = e.to_xarray()
+    np.testing.assert_array_equal(ds["rms_ms2"], e.rms_ms2)
+    assert ds["rms_ms2"].sel(location="plate") == pytest.approx(1 / np.sqrt(2), rel=1e-12)
+    np.testing.assert_array_equal(ds["weighted_acceleration"], e.weighted_ms2)
