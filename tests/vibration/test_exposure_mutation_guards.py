@@ -87,6 +87,7 @@ def test_daily_exposure_closed_form_and_refusals(bad):
     np.testing.assert_allclose(ex.daily_exposure([1.0, 2.0], 2.0), [0.5, 1.0], rtol=1e-15)
     assert ex.daily_exposure(0.8, 8.0) == pytest.approx(0.8)
     assert ex.daily_exposure(1.0, 32.0) == pytest.approx(2.0)
+    assert ex.daily_exposure(1.0, 0.5) == pytest.approx(0.25)  # half an hour
     with pytest.raises(BiodynError) as exc:
         ex.daily_exposure(1.0, bad)
     assert str(exc.value) == f"exposure duration must be a positive number of hours; got {bad!r}"
@@ -188,14 +189,54 @@ def test_a_model_without_one_plate_and_outputs_is_refused():
 
 
 def test_non_finite_values_name_the_unit():
-    x = np.full(2000, 1e100)
-    x[::2] = -1e100
-    with pytest.raises(DataFileError) as exc:
-        ex.exposure(_fas7(), x, "alpha", fs_hz=1000.0, weighting="none")
-    msg = str(exc.value)
-    assert msg.startswith("the exposure values (vdv_ms175) are not finite: the record reaches "
-                          "1e+100 m/s^2, beyond what double precision can square; check the "
-                          "unit")  # fmt: skip
+    # 1e200 m/s^2 (a unit error): its square overflows, the running sums give inf - inf; the
+    # crest factor max / r.m.s. stays finite (0). Warnings are errors in this suite, so the
+    # overflow and the invalid subtraction must happen under errstate, not leak out as warnings.
+    x = np.full(2000, 1e200)
+    x[::2] = -1e200
+    for weighting in ("none", "Wk"):
+        with pytest.raises(DataFileError) as exc:
+            ex.exposure(_fas7(), x, "alpha", fs_hz=1000.0, weighting=weighting)
+        assert str(exc.value) == (
+            "the exposure values (rms_ms2, mtvv_ms2, vdv_ms175) are not finite: the record "
+            "reaches 1e+200 m/s^2, beyond what double precision can square; check the unit of "
+            "the acceleration (m/s^2) and the channel"
+        )
+
+
+def test_running_rms_of_a_quiet_tail_after_a_loud_start_is_never_nan():
+    # the running sums of a loud start leave rounding noise larger than a quiet tail's window
+    # sums; a mean square below zero is rounding, clipped to 0, never the root of a negative
+    x = np.r_[np.full(1000, 1e4), np.full(3000, 1e-4)]
+    run = ex.running_rms(x, 1000.0)
+    assert np.all(np.isfinite(run)) and np.all(run >= 0.0)
+    assert run[0] == pytest.approx(1e4, rel=1e-12)
+
+
+def _held(model, f, fs, n_alias=200):
+    """|sum_m H(f + m fs) sinc^2((f + m fs) / fs)|: the first-order hold's exact response to a
+    sampled sine at rate ``fs`` (module docstring), ``H(-x) = conj H(x)``."""
+    g = f + fs * np.arange(-n_alias, n_alias + 1)
+    uniq, inv = np.unique(np.abs(g), return_inverse=True)
+    t = biodyn.frequency_response(model, uniq, "alpha").transmissibility[inv]
+    t = np.where((g < 0)[:, None], t.conj(), t)
+    return np.abs((t * np.sinc(g / fs)[:, None] ** 2).sum(axis=0))
+
+
+def test_oversample_is_the_hold_at_the_interpolated_rate():
+    # 20 Hz sampled at 200 Hz: the hold on the record's samples is exact (rounding only); after
+    # interpolation by k it is the hold at k fs, up to resample_poly's filter (measured 2e-4)
+    fs, f = 200.0, 20.0
+    _, x = _sine(1.0, f, fs, 6.0)
+    model = _fas7()
+    for k, rtol in ((1, 1e-6), (2, 1e-3), (8, 1e-3)):
+        r = ex.foot_acceleration(model, x, "alpha", fs_hz=fs, oversample=k)
+        assert r.acceleration_ms2.shape == (x.size, 1 + len(model.output_names))
+        np.testing.assert_array_equal(r.acceleration_ms2[:, 0], x)
+        amp = ex.rms(r.acceleration_ms2[-400:, 1:]) * np.sqrt(2)
+        np.testing.assert_allclose(amp, _held(model, f, k * fs), rtol=rtol, err_msg=str(k))
+    # the two differ by 2 % or more at some location: the test tells them apart
+    assert np.max(np.abs(_held(model, f, 2 * fs) / _held(model, f, fs) - 1)) > 0.02
 
 
 def test_params_label_names_the_set():
@@ -436,8 +477,10 @@ def test_compare_names_the_sets():
     with pytest.raises(BiodynError) as exc:
         a._named_sets([b, 1.0])
     assert str(exc.value) == "compare takes ExposureResult objects; got float"
-    p = a.plot(compare={"soft": b}, label="x")
+    p = a.plot(compare={"soft": b}, label="x", hatch="//")
     assert len(p.axes) == 2
+    patches = [b for ax in p.axes for c in ax.containers for b in c.patches]
+    assert patches and all(b.get_hatch() == "//" for b in patches)
     plt.close(p.figure)
     fig, ax = plt.subplots()
     p = a.plot(ax=ax, compare=[b])
