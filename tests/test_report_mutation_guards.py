@@ -585,6 +585,12 @@ def test_montecarlo_section_defaults_and_seed(figures):
         return [np.asarray(c.get_paths()[0].vertices) for ax in f.axes for c in ax.collections]
 
     ref, off = plot_monte_carlo(mc), plot_monte_carlo(other)
+    ref_fig = getattr(ref, "figure", ref)
+    assert [ax.get_title() for ax in fig.axes] == [ax.get_title() for ax in ref_fig.axes]
+    texts = [[t.get_text() for t in ax.get_legend().get_texts()] if ax.get_legend() else []
+             for ax in fig.axes]  # fmt: skip
+    assert texts == [[t.get_text() for t in ax.get_legend().get_texts()] if ax.get_legend()
+                     else [] for ax in ref_fig.axes]  # fmt: skip
     for a, b in zip(ydata(fig), ydata(ref), strict=True):
         np.testing.assert_allclose(a, b)
     for a, b in zip(fills(fig), fills(ref), strict=True):
@@ -798,3 +804,10 @@ def test_write_report_checks_the_target_first_then_writes_the_page(tmp_path, mon
     assert built[0]["kwargs"] == {"command_line": "biodyn report x"}
     assert out.read_text(encoding="utf-8") == built[0]["result"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.html"]  # no temporary left
+
+
+def test_parameters_on_a_layer_need_a_layer():
+    st = _st(params=("alpha",))
+    with pytest.raises(BiodynError) as exc:
+        st.on_layer(st.sets[0])
+    assert str(exc.value) == "no [layer] in the report configuration"

@@ -34,13 +34,22 @@ NAMES = ("p", "w", "n_leaf", "leaf_nbr", "d", "k_col", "c_col", "arm_k", "arm_r"
          "am_out", "flag")  # fmt: skip
 
 
-def _recorder(calls):
+def _types(args):
+    return tuple(numba.typeof(a) for a in args)
+
+
+def _recorder(calls, expected_types=None):
+    """Record the kernel's arguments, then run it; with ``expected_types``, a call of other
+    numba types fails before the kernel runs (numba would compile a new specialization for it,
+    which is the failure itself and takes half a minute)."""
     from biodyn.kernels import _frf_numba
 
     real = _frf_numba.frf_kernel
 
     def record(*args):
         calls.append(args)
+        if expected_types is not None:
+            assert _types(args) == expected_types, "not the signature of the real calls"
         return real(*args)
 
     return record
@@ -49,8 +58,9 @@ def _recorder(calls):
 def _warm_up_call(monkeypatch):
     from biodyn.kernels import _frf_numba
 
+    real, *_ = _plan_call(monkeypatch)
     calls: list[tuple] = []
-    monkeypatch.setattr(_frf_numba, "frf_kernel", _recorder(calls))
+    monkeypatch.setattr(_frf_numba, "frf_kernel", _recorder(calls, _types(real)))
     assert _frf_numba.warm_up() is None
     assert len(calls) == 1
     return calls[0]
@@ -70,10 +80,14 @@ def _plan_call(monkeypatch):
 
 
 def test_warm_up_compiles_the_signature_of_the_real_calls(monkeypatch):
-    warm = _warm_up_call(monkeypatch)
+    from biodyn.kernels import _frf_numba
+
     real, *_ = _plan_call(monkeypatch)
-    assert len(warm) == len(real) == len(NAMES)
-    for name, a, b in zip(NAMES, warm, real, strict=True):
+    warm: list[tuple] = []
+    monkeypatch.setattr(_frf_numba, "frf_kernel", lambda *args: warm.append(args))  # not run
+    _frf_numba.warm_up()
+    assert len(warm) == 1 and len(warm[0]) == len(real) == len(NAMES)
+    for name, a, b in zip(NAMES, warm[0], real, strict=True):
         assert numba.typeof(a) == numba.typeof(b), name
 
 
