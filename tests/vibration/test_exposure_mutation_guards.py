@@ -205,8 +205,8 @@ def test_non_finite_values_name_the_unit():
 
 
 def test_running_rms_of_a_quiet_tail_after_a_loud_start_is_never_nan():
-    # the running sums of a loud start leave rounding noise larger than a quiet tail's window
-    # sums; a mean square below zero is rounding, clipped to 0, never the root of a negative
+    # a quiet tail after a loud start: its window sums are differences of running sums far
+    # larger than themselves (pure rounding); the running r.m.s. must stay finite and >= 0
     x = np.r_[np.full(1000, 1e4), np.full(3000, 1e-4)]
     run = ex.running_rms(x, 1000.0)
     assert np.all(np.isfinite(run)) and np.all(run >= 0.0)
@@ -279,6 +279,28 @@ def test_recurrence_routes_agree_with_the_loop_written_out():
     assert str(exc.value) == "method must be 'auto', 'modal' or 'loop'; got 'exact'"
 
 
+def test_recurrence_route_is_the_documented_one(monkeypatch):
+    # "modal": one compiled recursion (lfilter) per state, forced even for a defective Ad;
+    # "loop": none; "auto": modal unless the eigenvectors are ill conditioned (the Jordan block)
+    import scipy.signal
+
+    calls = []
+    real = scipy.signal.lfilter
+    monkeypatch.setattr(scipy.signal, "lfilter", lambda *a, **k: calls.append(1) or real(*a, **k))
+    jordan = np.array([[0.9, 1.0], [0.0, 0.9]])
+    diag = np.array([[0.5, 0.2], [-0.1, 0.7]])
+    bd, cd, dd = np.array([0.0, 1.0]), np.eye(2), np.zeros(2)
+    u = np.ones(20)
+    for ad, method, n in [(jordan, "loop", 0), (diag, "loop", 0), (jordan, "modal", 2),
+                          (diag, "modal", 2), (jordan, "auto", 0), (diag, "auto", 2)]:  # fmt: skip
+        calls.clear()
+        ex._recurrence(ad, bd, cd, dd, u, method=method)
+        assert len(calls) == n, (method, ad.tolist())
+    calls.clear()
+    ex._recurrence(diag, bd, cd, dd, u)  # the default is "auto"
+    assert len(calls) == 2
+
+
 # ---------------------------------------------------------------- records
 def test_synthetic_record_is_noise_plus_the_documented_tones():
     rec = ex.synthetic_plate_record(duration_s=4.0, fs_hz=500.0, seed=3)
@@ -319,6 +341,12 @@ def test_write_acceleration_text_and_round_trip(tmp_path):
     np.testing.assert_allclose(back.acceleration_ms2, rec.acceleration_ms2, atol=1e-6)
     ex.write_acceleration(p, rec)
     assert p.read_text(encoding="utf-8").startswith("time_s,acceleration_ms2\n0.000000,0\n")
+    from biodyn.errors import OutputError
+
+    bad = tmp_path / "none" / "a.csv"
+    with pytest.raises(OutputError) as exc:
+        ex.write_acceleration(bad, rec)
+    assert str(exc.value).startswith(f"acceleration file {bad}: ")
 
 
 def test_example_record_is_the_shipped_file():
@@ -395,6 +423,9 @@ def test_summary_repr_and_rows_read_the_numbers():
     one = ex.ExposureResult(**{**vars(_result(daily=False)), "locations": ("plate",),
                                "rms_ms2": np.array([0.3])})  # fmt: skip
     assert repr(one) == "<ExposureResult fas7 Wk: plate a_w 0.3 m/s2, highest plate 0.3 m/s2>"
+    two = ex.ExposureResult(**{**vars(_result(daily=False)), "locations": ("plate", "heel"),
+                               "rms_ms2": np.array([0.3, 0.2])})  # fmt: skip
+    assert repr(two) == "<ExposureResult fas7 Wk: plate a_w 0.3 m/s2, highest heel 0.2 m/s2>"
     assert r._title() == "ExposureResult fas7 beta (Wk)"
     rows = r._summary_rows()
     assert rows[0] == ("record", "data/rec_synthetic.csv: made here (4 s)")
@@ -417,6 +448,7 @@ def test_table_round_trip_keeps_values_and_attrs():
                             "exposure_duration_h": 2.0 if daily else None, "model_name": "fas7",
                             "params_label": "beta",
                             "record_source": "data/rec_synthetic.csv: made here"}  # fmt: skip
+        assert all(df[c].dtype == np.float64 for c in df.columns[1:])
         if not daily:
             assert df["a8_ms2"].isna().all() and df["vdv_exposure_ms175"].isna().all()
         back = ex.ExposureResult.from_pandas(df)
@@ -453,6 +485,9 @@ def test_plot_title_names_the_record_and_says_synthetic():
     np.testing.assert_allclose(centres, [[-0.2, 0.8, 1.8], [0.2, 1.2, 2.2]], atol=1e-12)
     assert [t.get_text() for t in ax.get_xticklabels()] == ["plate", "heel", "toes"]
     assert p.figure.get_size_inches().tolist() == [7.0, 3.6]
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    assert isinstance(p.figure.get_layout_engine(), ConstrainedLayoutEngine)
     assert ax.get_legend().get_texts()[0].get_fontsize() == 8
     assert ax.title.get_fontsize() == 9
     plt.close(p.figure)
@@ -482,9 +517,9 @@ def test_compare_names_the_sets():
     patches = [b for ax in p.axes for c in ax.containers for b in c.patches]
     assert patches and all(b.get_hatch() == "//" for b in patches)
     plt.close(p.figure)
-    fig, ax = plt.subplots()
+    fig, (ax, _other) = plt.subplots(1, 2)
     p = a.plot(ax=ax, compare=[b])
-    assert p.axes == (ax,)
+    assert p.axes == (ax,)  # the Axes given, not every Axes of its figure
     plt.close(fig)
 
 
