@@ -20,6 +20,7 @@ import re
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import matplotlib.text
 import numpy as np
 import pytest
 
@@ -39,8 +40,12 @@ def figures(monkeypatch):
     """Record (figure, caption) instead of encoding a PNG; close the figures afterwards."""
     got: list[tuple[object, str]] = []
 
+    from matplotlib.figure import Figure
+
     def record(fig, alt):
-        got.append((getattr(fig, "figure", fig), alt))
+        fig = getattr(fig, "figure", fig)  # a Plot: its Figure, as report_sections._figure does
+        assert isinstance(fig, Figure), alt  # the real encoder needs a figure to save
+        got.append((fig, alt))
         return f"<figure>{html.escape(alt)}</figure>"
 
     monkeypatch.setattr(report, "_figure", record)
@@ -97,7 +102,7 @@ def test_minimal_file_gives_the_defaults(tmp_path):
 def test_every_documented_key_is_read(tmp_path):
     p = _write(
         tmp_path,
-        '[report]\ntitle = "mat"\nmodel = "fas7"\nparams = ["alpha", "beta"]\nseed = 7\n'
+        '[report]\ntitle = "mat"\nmodel = "my_fas7.toml"\nparams = ["alpha", "beta"]\nseed = 7\n'
         'sections = ["modes"]\n'
         "[frequency]\nfmin = 2\nfmax = 50\ndf = 0.5\n"
         "[layer]\nstiffness = 50000\ndamping = 200\nmass = 1\n"
@@ -108,7 +113,7 @@ def test_every_documented_key_is_read(tmp_path):
         "whole_record = false\ntime_column = 1\nforce_column = 3\n",
     )
     cfg = report.load_config(p)
-    assert cfg.title == "mat" and cfg.model == "fas7" and cfg.params == ("alpha", "beta")
+    assert cfg.title == "mat" and cfg.model == "my_fas7.toml" and cfg.params == ("alpha", "beta")
     assert cfg.seed == 7
     # the tables named add their sections, in this order, after the ones asked for
     assert cfg.sections == ("modes", "layer", "montecarlo", "fit", "walking")
@@ -246,8 +251,16 @@ def test_montecarlo_draws_are_bounded_as_documented(tmp_path, n, ok):
 def test_exposure_keys_are_checked_before_any_work(tmp_path):
     # the [exposure] table goes through report_exposure's checks (n needs duration_h)
     p = _write(tmp_path, "[report]\n[exposure]\nn = 10\n")
-    with pytest.raises(BiodynError, match=r"\[exposure\] n \(exposure with uncertainty\) needs"):
+    with pytest.raises(BiodynError) as exc:
         report.load_config(p)
+    assert str(exc.value).startswith(f"{p}: [exposure] n (exposure with uncertainty) needs")
+    # [exposure] n has report_exposure's own bounds, not [montecarlo]'s
+    from biodyn.report_exposure import MAX_EXPOSURE_DRAWS
+
+    p = _write(tmp_path, "[report]\n[exposure]\nn = 1\nduration_h = 2.0\n")
+    with pytest.raises(BiodynError) as exc:
+        report.load_config(p)
+    assert str(exc.value) == f"{p}: [exposure] n must be 2..{MAX_EXPOSURE_DRAWS}; got 1"
     # the same n is the [montecarlo] table's own business, not [exposure]'s
     assert report.load_config(_write(tmp_path, "[report]\n[montecarlo]\nn = 10\n"))
 
@@ -266,6 +279,12 @@ def test_layer_names_what_is_missing(tmp_path, keys, missing):
 
 
 # ---------------------------------------------------------------- helpers
+def test_a_folder_is_not_a_report_configuration(tmp_path):
+    with pytest.raises(BiodynError) as exc:
+        report.load_config(tmp_path)
+    assert "report configuration" in str(exc.value)
+
+
 def test_sha256_is_the_published_digest(tmp_path):
     p = tmp_path / "abc.txt"
     p.write_bytes(b"abc")
@@ -435,6 +454,12 @@ def test_model_section_table_and_numbered_sources(figures):
     notes = re.findall(r"<li>(.*?)</li>", body[-1])
     assert body[-1].startswith('<ol class="notes">') and body[-1].endswith("</ol>")
     assert [html.unescape(n) for n in notes] == [s or "not given" for s in sources]
+    assert (
+        body[-1]
+        == '<ol class="notes">'
+        + "".join(f"<li>{html.escape(s or 'not given')}</li>" for s in sources)
+        + "</ol>"
+    )
 
 
 def test_modes_section_rows_are_the_modes_of_each_set(figures):
@@ -489,6 +514,8 @@ def test_power_section_shares_and_overlay(figures):
         assert row == [name, *(f"{100 * x:.2f} %" for x in share)]
         assert sum(float(x.rstrip(" %")) for x in row[1:]) == pytest.approx(100.0, abs=0.05)
     # the overlay draws both sets on one axis; one set has no overlay
+    labels = [ln.get_label() for ax in figures[0][0].axes for ln in ax.get_lines()]
+    assert "alpha a" in labels and "beta a" in labels
     figures.clear()
     report._power_section(_st(params=("beta",)))
     assert [alt for _, alt in figures] == [f"fas7 beta: {stacked}"]
@@ -503,9 +530,12 @@ def _tone_file(tmp_path, seconds=2.0, fs=400.0, amp=1.5, f=10.0):
     return p
 
 
-def test_exposure_section_rows_are_one_set_exposures(tmp_path, figures):
+def test_exposure_section_rows_are_one_set_exposures(tmp_path, monkeypatch, figures):
+    import biodyn.report_exposure as rx
     from biodyn.vibration.exposure import exposure, read_acceleration
 
+    side = _spy(monkeypatch, rx, "exposure_side_by_side")
+    extras = _spy(monkeypatch, rx, "exposure_extras")
     rec_path = _tone_file(tmp_path)
     conf = _write(tmp_path, "[report]\n", "s.toml")
     st = _st(params=("alpha", "beta"), exposure={"record": "plate.csv", "weighting": "Wh",
@@ -537,6 +567,28 @@ def test_exposure_section_rows_are_one_set_exposures(tmp_path, figures):
     aw = abs(frequency_weighting("Wh", 10.0)) * 1.5 / np.sqrt(2)
     assert float(want[0][3]) == pytest.approx(aw, rel=1e-3)
     assert float(want[0][6]) == pytest.approx(aw / 2, rel=1e-3)
+    # the side-by-side and verdict parts get this weighting, record and duration
+    assert side[0]["args"][0] == "Wh" and side[0]["args"][1].source == rec.source
+    args = extras[0]["args"]
+    assert args[0] is st and args[2] == "Wh" and args[3] == 2.0 and args[1].source == rec.source
+    done = args[4]
+    assert [(d[0], d[1]) for d in done] == [("alpha", "no layer"), ("beta", "no layer")]
+    assert [d[4].params_label for d in done] == ["alpha", "beta"]
+    for part in (side[0]["result"], extras[0]["result"]):
+        assert "".join(part) in "".join(body)
+
+
+def test_exposure_section_reads_a_two_column_record_without_a_channel(tmp_path, figures):
+    t = np.arange(400) / 200.0
+    path = tmp_path / "two.csv"
+    path.write_text("time_s,a\n" + "".join(f"{x:.6f},{np.sin(2 * np.pi * 5 * x):.9g}\n"
+                                            for x in t), encoding="utf-8")  # fmt: skip
+    conf = _write(tmp_path, "[report]\n", "s.toml")
+    st = _st(params=("alpha",), exposure={"record": "two.csv"}, config_file=str(conf),
+             base_dir=str(tmp_path))  # fmt: skip
+    report._exposure_section(st)
+    assert st.provenance[-1][0] == "exposure record"
+    assert st.provenance[-1][1].startswith(f"{path} sha256 ")
 
 
 def test_exposure_section_defaults_example_record_wk_and_layer(figures):
@@ -596,6 +648,12 @@ def test_montecarlo_section_defaults_and_seed(figures):
     for a, b in zip(fills(fig), fills(ref), strict=True):
         np.testing.assert_allclose(a, b)
     assert any(not np.allclose(a, b) for a, b in zip(fills(fig), fills(off), strict=True))
+    # sd from the configuration
+    figures.clear()
+    report._montecarlo_section(_st(params=("beta",), seed=3, frequency=(5.0, 25.0, 5.0),
+                                   montecarlo={"n": 6, "sd": 0.1}))  # fmt: skip
+    for a, b in zip(fills(figures[0][0]), fills(off), strict=True):
+        np.testing.assert_allclose(a, b)
     # n defaults to 100 draws
     figures.clear()
     report._montecarlo_section(_st(params=("beta",), frequency=(5.0, 10.0, 5.0)))
@@ -691,6 +749,10 @@ def test_walking_section_documented_defaults(monkeypatch, figures):
     )
     ref = wapi.read_grf(path, time_column=1, force_column=2)
     np.testing.assert_array_equal(np.asarray(grf.force), np.asarray(ref.force))
+    calls.clear()
+    with pytest.raises(_Stop):
+        report._walking_section(_st(params=("alpha",), walking={"form": "paper"}))
+    assert calls[0]["kwargs"]["form"] == "paper"
 
 
 def test_walking_section_of_one_stride(tmp_path, monkeypatch, figures):
@@ -734,6 +796,9 @@ def test_walking_section_of_one_stride(tmp_path, monkeypatch, figures):
         "walk7: motive forces of the first stride of g.csv",
         "walk7: per-stride fit to g.csv",
     ]
+    for fig, alt in figures:  # each figure names the record it was fitted to
+        texts = [t.get_text() for t in fig.findobj(matplotlib.text.Text)]
+        assert any("g.csv" in t for t in texts), alt
     data = calls[0]["result"].to_dict()
     table = body[-2]
     assert _caption(table) == "walk7 motive-force fit to g.csv (ours; biodyn motive-forces --json)"
@@ -796,8 +861,9 @@ def test_write_report_checks_the_target_first_then_writes_the_page(tmp_path, mon
 
     built = _spy(monkeypatch, report, "build_report")
     cfg = report.ReportConfig(params=("beta",), frequency=F, sections=("modes",))
-    with pytest.raises(OutputError):
+    with pytest.raises(OutputError) as exc:
         report.write_report(tmp_path / "missing" / "r.html", cfg)
+    assert str(exc.value).startswith(f"--out {tmp_path / 'missing' / 'r.html'}: ")
     assert built == []  # refused before the (long) build
     out = report.write_report(tmp_path / "r.html", cfg, command_line="biodyn report x")
     assert out == tmp_path / "r.html"
@@ -811,3 +877,30 @@ def test_parameters_on_a_layer_need_a_layer():
     with pytest.raises(BiodynError) as exc:
         st.on_layer(st.sets[0])
     assert str(exc.value) == "no [layer] in the report configuration"
+    st = _st(params=("alpha",), layer=(5e4, 200.0, 0.5))
+    st.layered = None  # a layer asked for but not built
+    with pytest.raises(BiodynError) as exc:
+        st.on_layer(st.sets[0])
+    assert str(exc.value) == "no [layer] in the report configuration"
+
+
+def test_layer_parameters_name_the_report_as_their_source():
+    st = _st(params=("alpha",), layer=(5e4, 200.0, 0.5))
+    assert st.layered.parameters("alpha").sources[-2:] == ("report [layer]", "report [layer]")
+    assert st.layered.description.endswith("on layer (report [layer])")
+
+
+def test_generated_time_is_utc(monkeypatch):
+    import datetime as dt
+    import time
+
+    monkeypatch.setenv("TZ", "Etc/GMT-9")  # nine hours east of UTC
+    time.tzset()
+    try:
+        st = _st(params=("alpha",))
+        now = dt.datetime.now(dt.UTC).replace(tzinfo=None)
+    finally:
+        monkeypatch.undo()
+        time.tzset()
+    stamp = dt.datetime.strptime(dict(st.provenance)["generated (UTC)"], "%Y-%m-%d %H:%M:%S")
+    assert abs((now - stamp).total_seconds()) < 120
