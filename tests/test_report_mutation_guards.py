@@ -904,3 +904,17 @@ def test_generated_time_is_utc(monkeypatch):
         time.tzset()
     stamp = dt.datetime.strptime(dict(st.provenance)["generated (UTC)"], "%Y-%m-%d %H:%M:%S")
     assert abs((now - stamp).total_seconds()) < 120
+
+
+def test_a_file_without_the_report_table_is_the_default_study(tmp_path):
+    # the module docstring: every table optional; without [report], fas7's default set and the
+    # five standard sections (plus the layer section a [layer] table adds)
+    p = _write(tmp_path, "[layer]\nstiffness = 5e4\ndamping = 200.0\nmass = 0.5\n")
+    cfg = report.load_config(p)
+    assert cfg.model == "fas7" and cfg.params == ()
+    assert cfg.sections == (*report.STANDARD, "layer")
+    assert cfg.layer == (5e4, 200.0, 0.5)
+    empty = _write(tmp_path, "", "empty.toml")
+    assert report.load_config(empty) == report.ReportConfig(
+        config_file=str(empty), base_dir=str(tmp_path)
+    )

@@ -10,7 +10,8 @@ The study is described by a :class:`ReportConfig`, from a TOML file (``biodyn re
 CONFIG.toml``) or from the command line's standard study (``biodyn report fas7 --params
 beta``: model drawing, responses, modes, absorbed power and exposure to the example record).
 
-Configuration file (every table optional except ``[report]``)::
+Configuration file (every table and key optional; a file without ``[report]`` reports fas7's
+default set with the five standard sections)::
 
     [report]
     title = "fas7 on a mat"           # optional
