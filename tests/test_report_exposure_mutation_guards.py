@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import hashlib
 import html
-import json
 import re
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from tests.test_report_exposure_cli import _fit_file as _fit_bytes
 
 import biodyn
 from biodyn import report_exposure as rx
@@ -259,12 +259,8 @@ def test_uncertainty_uses_the_configured_draws_seed_weighting_and_duration():
 
 
 def _fit_file(path: Path) -> Path:
-    fas7 = biodyn.models.fas7()
-    values = dict(zip(fas7.parameter_names, map(float, fas7._as_params("beta")), strict=True))
-    fit = {"model": "fas7", "parameters": values,
-           "uncertainty": {"k_c": {"se_log10": 0.05, "determined": True, "at_bound": False}},
-           "correlation": {"names": ["k_c"], "matrix": [[1.0]]}}  # fmt: skip
-    path.write_text(json.dumps(fit))
+    """A fit file of beta with one determined parameter (``test_report_exposure_cli``'s)."""
+    _fit_bytes(path)
     return path
 
 

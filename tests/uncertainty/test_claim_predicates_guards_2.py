@@ -160,6 +160,7 @@ class _PeakSet(_Set):
 
 
 def test_M3_reading_by_eigh(monkeypatch):
+    # (replaces test_claim_predicates_mutation_guards' margin-only check of M3)
     # second method: undamped modes by scipy's generalized eigh of K_FF, M_FF, strain energy of
     # element j  k_j (d_j phi)^2 / 2, shares of their sum
     s = _set("beta")
@@ -183,6 +184,7 @@ def test_M3_reading_by_eigh(monkeypatch):
             ". margin: share - 0.5"
         )
         assert got["M3"].margin == pytest.approx(ah - 0.5, abs=1e-9)
+        assert got["M3"].applies_to == "beta"
 
 
 def test_dashpot_reading_lists_every_carried_peak(monkeypatch):

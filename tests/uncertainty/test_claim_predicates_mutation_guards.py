@@ -433,26 +433,3 @@ def test_statements_and_roles_are_the_catalogue_rows(role):
             assert _quotes(c.id, c.statement, quote), (c.id, c.statement, quote)
             seen += 1
     assert seen >= 20
-
-
-def test_M3_share_is_the_strain_energy_of_the_mode_nearest_the_peak_by_eigh(monkeypatch):
-    # second method: the undamped modes by scipy's generalized eigh of K_FF, M_FF, and the
-    # strain energy k_j (d_j phi)^2 / 2 of each element
-    from scipy.linalg import eigh
-
-    s = _set("beta")
-    mats = MODEL.matrices(s.p)
-    lam, phi = eigh(mats.K_FF, mats.M_FF)
-    fn = np.sqrt(lam) / (2 * np.pi)
-    d = MODEL.element_deformation_matrix()[:, : MODEL.n_dof]
-    k = MODEL.element_stiffness(s.p)
-    names = MODEL.element_names
-    monkeypatch.setattr(cp, "_dashpot", lambda s: None)
-    ident = {n: 0.5 for n in NAMES if n[:2] in ("k_", "c_")}
-    for f_am in (fn[0] * 1.01, fn[1] * 0.99):
-        i = int(np.argmin(np.abs(np.log(fn / f_am))))
-        u = k * (d @ phi[:, i]) ** 2
-        share = (u[names.index("a")] + u[names.index("h")]) / u.sum()
-        got = _by_id(c for c in cp._mechanisms(_PeakSet(s, (f_am, 2.0)), "beta", ident) if c)
-        assert got["M3"].margin == pytest.approx(share - 0.5, abs=1e-9)
-        assert got["M3"].applies_to == "beta"
