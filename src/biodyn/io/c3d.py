@@ -483,6 +483,59 @@ def _events_against_cop(
         )
 
 
+def _by_markers(
+    p: Path,
+    c: Any,
+    plates: list[dict[str, Any]],
+    analogs: NDArray[np.float64],
+    units: list[str],
+    unit: str | None,
+    rate: float,
+) -> Any:
+    """:func:`biodyn.io.c3d_heels.assign_by_markers`' answer (None: no foot markers, the file
+    is not reopened)."""
+    from biodyn.io.c3d_heels import _foot_set, assign_by_markers
+
+    if not _foot_set([str(s) for s in (_value(c["parameters"], "POINT", "LABELS") or [])]):
+        return None
+    forces = []
+    for pl in plates:
+        try:
+            forces.append(_plate_force(p, c, pl, analogs, units, unit, [], []))
+        except DataFileError:
+            forces.append(np.zeros(analogs.shape[1]))
+    return assign_by_markers(p, forces, rate)
+
+
+def _against_markers(
+    feet: Any, right_n: list[int], left_n: list[int], named: str, notes: list[str]
+) -> None:
+    """A warning naming every platform ``named`` for one foot that the foot markers put the
+    other foot on, with the measures and the fix (nothing when the markers cannot say)."""
+    if feet is None:
+        return
+    wrong = []
+    for side, numbers in (("right", right_n), ("left", left_n)):
+        for n in numbers:
+            got = feet.foot_of(n)
+            if got is not None and got.foot is not None and got.foot != side:
+                wrong.append(
+                    f"platform {n} is named for the {side} foot, the markers put the "
+                    f"{got.foot} foot on it ({got.measures()})"
+                )
+    if not wrong:
+        return
+    fix = (
+        f"--plate {','.join(map(str, feet.right))} --left-plate {','.join(map(str, feet.left))}"
+        if feet.right and feet.left
+        else "--plate N --left-plate M"
+    )
+    notes.append(
+        f"the foot markers contradict the platforms {named}: {'; '.join(wrong)}. If the "
+        f"markers are right, name the platforms {fix}"
+    )
+
+
 def _assign_by_cop(
     p: Path,
     c: Any,
@@ -497,6 +550,16 @@ def _assign_by_cop(
     rule does not apply, platform 1 alone with a note saying why. On success the last note is
     the sentence that says how (the caller moves it to the conversions)."""
     forces, got = _cop(p, c, plates, analogs, units, unit, rate)
+    feet = _by_markers(p, c, plates, analogs, units, unit, rate) if isinstance(got, str) else None
+    if feet is not None and feet.right and feet.left:
+        notes.append(
+            f"platforms assigned to the feet from the foot markers ({feet.marker_set} names; "
+            f"the centre of pressure cannot say: {got}): "
+            f"{'; '.join(x.describe() for x in feet.plates)}: right "
+            f"{','.join(map(str, feet.right))}, left {','.join(map(str, feet.left))} "
+            "(--plate and --left-plate choose them)"
+        )
+        return feet.right, feet.left
     if isinstance(got, str):
         if sum(float(np.max(f)) > 100.0 for f in forces) > 1:
             notes.append(
@@ -586,10 +649,15 @@ def read_c3d(
                 " (--plate and --left-plate choose them)"
             )
             _events_against_cop(p, c, plates, analogs[0], units, unit, rate, auto, notes)
+            feet = _by_markers(p, c, plates, analogs[0], units, unit, rate)
+            _against_markers(feet, right_n, left_n, "the file's events name", notes)
         elif len(plates) > 1:
             right_n, left_n = _assign_by_cop(p, c, plates, analogs[0], units, unit, rate, notes)
             if left_n:
                 done.append(notes.pop())
+    else:  # platforms the user named: checked, never swapped
+        feet = _by_markers(p, c, plates, analogs[0], units, unit, rate)
+        _against_markers(feet, right_n, left_n, "named with --plate/--left-plate", notes)
     both = sorted(set(right_n) & set(left_n))
     if both:
         raise DataFileError(
