@@ -13,7 +13,8 @@ nor the centre-of-pressure rule (:mod:`biodyn.io.c3d_feet`) can. The rule (docs/
    the Plug-in Gait / Helen Hayes names (``RHEE``, ``RTOE``, ``RANK``, ``L...``) or the CAST
    names of Qualisys' and Visual3D's templates (``R_FCC``, ``R_FM1``, ``R_FM5``, ``R_FAL``,
    ``L_...``); the first set whose markers the file holds is used;
-3. **with a centre of pressure** (the platform's moments, as ezc3d computes it): in every
+3. **with a centre of pressure** (the platform's moments, as ezc3d computes it; a CoP that
+   moves less than 1 mm over mid-stance is a platform without moment channels): in every
    mid-stance sample, the floor-plane distance from the CoP to the nearest marker of each foot;
    the contact's distance for a foot is its mean over the samples where that foot was seen.
    The foot nearer by at least :data:`NEAR_MM` stands on the plate;
@@ -39,7 +40,15 @@ from numpy.typing import NDArray
 
 from biodyn.io.c3d_feet import _LOADED_N, _MIN_CONTACT_S, _runs
 
-__all__ = ["FOOT_MARKERS", "LOWER_MM", "NEAR_MM", "MarkerFeet", "PlateFoot", "assign_by_markers"]
+__all__ = [
+    "FOOT_MARKERS",
+    "LOWER_MM",
+    "NEAR_MM",
+    "MarkerFeet",
+    "PlateFoot",
+    "assign_by_markers",
+    "feet_on_plates",
+]
 
 #: Foot marker sets: per side, the heel marker first, then toe(s) and ankle.
 FOOT_MARKERS: dict[str, dict[str, tuple[str, ...]]] = {
@@ -192,11 +201,14 @@ def _contact(
 ) -> PlateFoot:
     """One contact judged: ``feet`` maps a side to its markers (frames, markers, 3) in mm."""
     horiz = [k for k in range(3) if k != up]
-    if cop is not None and np.isfinite(cop[:, mid]).all(axis=0).any():
-        c = cop[horiz][:, mid].T  # (samples, 2)
+    c = np.empty((0, 2)) if cop is None else cop[horiz][:, mid].T  # (samples, 2)
+    c = c[np.isfinite(c).all(axis=1)]
+    # a CoP that does not move is no CoP (a platform without moment channels gives its origin)
+    if c.shape[0] and np.ptp(c, axis=0).max() > 1.0:
         dist = []
         for side in _SIDES:
-            m = feet[side][frames][..., horiz]  # (samples, markers, 2)
+            seen = np.isfinite(cop[horiz][:, mid]).all(axis=0)  # type: ignore[index]
+            m = feet[side][frames[seen]][..., horiz]  # (samples, markers, 2)
             d = np.hypot(m[..., 0] - c[:, np.newaxis, 0], m[..., 1] - c[:, np.newaxis, 1])
             dist.append(_mean_seen(np.fmin.reduce(d, axis=1)))
         return _judge(number, dist[0], dist[1], "centre of pressure")
