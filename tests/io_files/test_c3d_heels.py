@@ -203,3 +203,26 @@ def test_gait_c3d_right_foot_on_platform_2():
     # measured by hand: the standing heel 30-50 mm above the plate, the other about 115 mm
     assert 20.0 < heel[0].left_mm < 60.0 and heel[0].right_mm > 100.0
     assert 20.0 < heel[1].right_mm < 60.0 and heel[1].left_mm > 100.0
+
+
+def test_the_centre_of_pressure_checked_against_the_markers(tmp_path):
+    # the markers' sides swapped (R <-> L labels): the CoP puts the right foot on plate 1,
+    # the markers the left; the CoP's assignment is used, with a warning
+    p = write_trial(tmp_path / "t.c3d", "RL")
+    c = ezc3d.c3d(str(p))
+    labels = c["parameters"]["POINT"]["LABELS"]["value"]
+    c["parameters"]["POINT"]["LABELS"]["value"] = [
+        {"R": "L", "L": "R"}[s[0]] + s[1:] for s in labels
+    ]
+    del c["data"]["meta_points"]
+    q = tmp_path / "swapped.c3d"
+    c.write(str(q))
+    rec = read_c3d(q)
+    assert any("right 1, left 2 (--plate" in x for x in rec.conversions)
+    assert len(rec.notes) == 1
+    assert rec.notes[0].startswith(
+        "the foot markers contradict the platforms the centre of pressure assigns: platform 1 "
+        "is assigned to the right foot, the markers put the left foot on it"
+    )
+    assert rec.notes[0].endswith("--plate 2 --left-plate 1")
+    assert read_c3d(p).notes == ()  # the unswapped trial: the two rules agree

@@ -28,6 +28,9 @@ What this reader does, as the vendors' own tools do (docs/records.md):
 - **Metadata**: the subject's mass (``PROCESSING:Bodymass``, ``SUBJECT:WEIGHT``, ``SUBJECTS:WEIGHT``,
   kept when 20-250 kg) and the gait events (``EVENT:CONTEXTS/LABELS/TIMES``: "Left/Right Foot
   Strike/Off", or ``LHS``/``RTO``-style labels) are kept on the record.
+- **Platforms to feet** (none named): the events, else the centre of pressure
+  (:mod:`biodyn.io.c3d_feet`), else the foot markers (:mod:`biodyn.io.c3d_heels`); platforms
+  named, or assigned by events, are checked against the foot markers (a warning).
 
 Numbering: platforms and analog channels count from 1, as the file's ``FORCE_PLATFORM:CHANNEL``
 entries do and as every column option of biodyn does.
@@ -508,7 +511,12 @@ def _by_markers(
 
 
 def _against_markers(
-    feet: Any, right_n: list[int], left_n: list[int], named: str, notes: list[str]
+    feet: Any,
+    right_n: list[int],
+    left_n: list[int],
+    named: str,
+    notes: list[str],
+    given: str = "named for",
 ) -> None:
     """A warning naming every platform ``named`` for one foot that the foot markers put the
     other foot on, with the measures and the fix (nothing when the markers cannot say)."""
@@ -520,7 +528,7 @@ def _against_markers(
             got = feet.foot_of(n)
             if got is not None and got.foot is not None and got.foot != side:
                 wrong.append(
-                    f"platform {n} is named for the {side} foot, the markers put the "
+                    f"platform {n} is {given} the {side} foot, the markers put the "
                     f"{got.foot} foot on it ({got.measures()})"
                 )
     if not wrong:
@@ -568,6 +576,8 @@ def _assign_by_cop(
             )
         return [1], []
     right, left, note = got
+    feet = _by_markers(p, c, plates, analogs, units, unit, rate)
+    _against_markers(feet, right, left, "the centre of pressure assigns", notes, "assigned to")
     notes.append(note)
     return right, left
 
@@ -593,8 +603,12 @@ def read_c3d(
         assigned to the feet by the events (a plate whose first contact starts within 0.1 s
         of a right or left foot strike); without events, from the centre of pressure
         (:func:`biodyn.io.c3d_feet.assign_by_cop`: one contact per plate, alternating sides
-        of the line of progression); otherwise platform 1 (with a warning when several
-        platforms are loaded).
+        of the line of progression); otherwise from the foot markers
+        (:func:`biodyn.io.c3d_heels.assign_by_markers`: the foot whose markers are nearest the
+        mid-stance centre of pressure, or whose heel is lower); otherwise platform 1 (with a
+        warning when several platforms are loaded). Platforms named here, and those the
+        file's events assign, are checked against the foot markers: a contradiction is a
+        warning in ``notes`` (with the distances and the fix), never a swap.
     left_plate : str, optional
         The left foot's platform(s), chosen the same way; none of them may be the right's.
     unit : str, optional
