@@ -183,6 +183,8 @@ def test_a_platform_stepped_on_by_both_feet():
     assert len(got) == 1 and got[0].foot is None
     assert got[0].why == "its contacts are of different feet (or some cannot say)"
     assert got[0].right_mm == pytest.approx(10.0, abs=0.5)  # the first contact's measures
+    assert got[0].left_mm == pytest.approx(200.0, abs=0.5)
+    assert (got[0].platform, got[0].rule) == (1, "centre of pressure")
     same = h.feet_on_plates([forces[0] + forces[0][::-1]], RATE, feet, corners[:, :, :1], [cop])
     assert same[0].foot is None  # the second contact is at the end: nobody there
 
@@ -262,6 +264,13 @@ def test_inside_either_winding():
     expect = [True, True, False, False, True]
     assert h._inside(square, pts).tolist() == expect
     assert h._inside(square[::-1], pts).tolist() == expect
+    # against the closed forms: |x|, |y| <= 1 for the square, |x| + |y| <= 1 for the diamond
+    rng = np.random.default_rng(7)
+    many = rng.uniform(-1.5, 1.5, (400, 2))
+    inside = (np.abs(many) <= 1.0).all(axis=1)
+    assert np.array_equal(h._inside(square, many), inside)
+    diamond = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+    assert np.array_equal(h._inside(diamond, many), np.abs(many).sum(axis=1) <= 1.0)
 
 
 def test_mean_seen():
@@ -296,7 +305,7 @@ def test_file_fallbacks(tmp_path):
     mm = h.assign_by_markers(p, forces, 1000.0).plates[0]
     got_m = h.assign_by_markers(m, forces, 1000.0)
     assert (got_m.right, got_m.left) == ([1], [2])
-    assert got_m.plates[0].right_mm == pytest.approx(mm.right_mm, rel=0.02)
+    assert got_m.plates[0].right_mm == pytest.approx(mm.right_mm, rel=1e-6)
     # more platforms than corners
     three = h.assign_by_markers(p, [*forces, forces[0]], 1000.0)
     assert three.plates == () and three.why == "the platforms' corners are missing"
@@ -315,3 +324,110 @@ def test_no_corners_parameter(tmp_path):
     assert got.why == "the platforms' corners are missing" and got.plates == ()
     text = re.sub(r"\s+", " ", h.assign_by_markers.__doc__ or "")
     assert "why the markers cannot say" in text
+
+
+def test_the_fields_of_an_answer_that_cannot_say():
+    forces, feet, corners, cops = _arrays("R", near=(10.0, 59.5), wobble=0.0)
+    cops[0][0, 150:] += 2.0
+    got = h.feet_on_plates(forces, RATE, feet, corners, cops)[0]
+    assert (got.platform, got.foot, got.rule) == (1, None, "centre of pressure")
+    assert got.right_mm == pytest.approx(10.0, abs=2.0) and got.left_mm == pytest.approx(
+        59.5, abs=2.0
+    )
+    forces, feet, corners, _ = _arrays("RL", heel=(40.0, 120.0), shift=(250.0, 0.0))
+    got = h.feet_on_plates(forces, RATE, feet, corners, None)[1]
+    assert (got.platform, got.foot, got.rule) == (2, None, "heel height")
+    assert (got.right_mm, got.left_mm) == (pytest.approx(120.0), pytest.approx(40.0))
+
+
+def test_a_cop_still_away_from_the_origin_and_the_1_mm_boundary():
+    # docs: a CoP that moves less than 1 mm over mid-stance is no CoP (plate 2, at y = 600)
+    forces, feet, corners, cops = _arrays("RL", near=(5.0, 300.0))
+    for move, rule in ((0.0, "heel height"), (0.99, "heel height"), (1.0, "centre of pressure")):
+        still = [c.copy() for c in cops]
+        still[1][1] = 600.0 + np.where(np.arange(still[1].shape[1]) < 450, 0.0, move)
+        still[1][0] = 0.0
+        got = h.feet_on_plates(forces, RATE, feet, corners, still)[1]
+        assert got.rule == rule and got.foot == "left", move
+
+
+def test_the_distance_is_a_mean_over_mid_stance():
+    # the standing foot drifts from 10 to 30 mm off the CoP over the contact's frames
+    forces, feet, corners, cops = _arrays("R", near=(10.0, 300.0), wobble=0.0)
+    cops[0][0, 150:] += 0.0
+    cops[0][1, 150:] += 1.0
+    frames = np.arange(50, 100)
+    feet["right"][frames, :, 0] += np.linspace(0.0, 20.0, frames.size)[:, None]
+    got = h.feet_on_plates(forces, RATE, feet, corners, cops)[0]
+    # mid-stance frames 58-91, nearly symmetric about 74.5: the mean drift is 20 mm
+    assert got.right_mm == pytest.approx(20.0, abs=0.7)
+
+
+def test_one_sample_a_frame_and_exactly_half_inside():
+    forces, feet, corners, _ = _arrays("R", heel=(40.0, 120.0))
+    per_sample = {s: np.repeat(v, 2, axis=0) for s, v in feet.items()}  # one sample a frame
+    assert h.feet_on_plates(forces, RATE, per_sample, corners, None)[0].foot == "right"
+    mid = np.nonzero(forces[0] > 0.5 * forces[0].max())[0]
+    assert mid.size == 66  # samples 117-182
+    right = per_sample["right"]
+    right[mid[:33], :, 0] = 300.0  # 33 of 66 outside: not "most" inside
+    assert h.feet_on_plates(forces, RATE, per_sample, corners, None)[0].foot is None
+    right[mid[32], :, 0] = 0.0  # 32 of 66 outside
+    assert h.feet_on_plates(forces, RATE, per_sample, corners, None)[0].foot == "right"
+
+
+def test_a_contact_of_exactly_0_1_s_and_an_unloaded_first_plate():
+    forces, feet, corners, cops = _arrays("RL", near=(10.0, 200.0))
+    forces[1] = np.zeros_like(forces[1])
+    forces[1][700:720] = 600.0  # 100 ms above 50 N: a contact
+    assert [x.platform for x in h.feet_on_plates(forces, RATE, feet, corners, cops)] == [1, 2]
+    forces, feet, corners, cops = _arrays("RL", near=(10.0, 200.0))
+    forces[0] = np.zeros_like(forces[0])
+    got = h.feet_on_plates(forces, RATE, feet, corners, cops)
+    assert [(x.platform, x.foot) for x in got] == [(2, "left")]
+
+
+def test_a_contact_to_the_last_sample_of_a_longer_record():
+    # 2 n + 1 samples for n frames: the last sample falls in frame n, read as frame n - 1
+    forces, feet, corners, cops = _arrays("R", near=(10.0, 200.0))
+    n = forces[0].size
+    f = np.zeros(n + 1)
+    f[n + 1 - 100 :] = 600.0 * np.sin(np.pi * (np.arange(100) + 0.5) / 200)  # rising to the end
+    for s in feet:
+        feet[s][-60:] = feet[s][75]  # the feet where they stood at mid-stance
+    cop = np.concatenate([cops[0], cops[0][:, -1:]], axis=1)
+    cop[:, -100:] = cops[0][:, 150:151] + np.array([[0.0], [2.0], [0.0]]) * np.sin(
+        np.arange(100) / 3.0
+    )
+    got = h.feet_on_plates([f], RATE, feet, corners, [cop])
+    assert got[0].foot == "right"
+
+
+def test_no_foot_markers_message(tmp_path):
+    pytest.importorskip("ezc3d")
+    p = write_trial(tmp_path / "t.c3d", "RL", with_feet=False)
+    got = h.assign_by_markers(p, [np.zeros(10), np.zeros(10)], 1000.0)
+    assert got.marker_set == ""
+    assert got.why == "the file has no foot markers (RHEE/LHEE or R_FCC/L_FCC)"
+
+
+def test_metres_with_the_heel_rule(tmp_path):
+    ezc3d = pytest.importorskip("ezc3d")
+    p = write_trial(tmp_path / "t.c3d", "RL")
+    c = ezc3d.c3d(str(p))
+    a = np.asarray(c["data"]["analogs"], dtype=float)[0]
+    forces = [-a[2], -a[8]]
+    c["parameters"]["POINT"]["UNITS"]["value"] = ["m"]
+    c["data"]["points"][:3] /= 1000.0
+    c["parameters"]["FORCE_PLATFORM"]["CORNERS"]["value"] = (
+        np.asarray(c["parameters"]["FORCE_PLATFORM"]["CORNERS"]["value"]) / 1000.0
+    )
+    c["parameters"]["FORCE_PLATFORM"]["TYPE"]["value"] = [4, 4]  # no CoP: the heel rule
+    del c["data"]["meta_points"]
+    m = tmp_path / "m.c3d"
+    c.write(str(m))
+    got = h.assign_by_markers(m, forces, 1000.0)
+    assert (got.right, got.left) == ([1], [2])
+    one = got.foot_of(1)
+    assert one is not None and one.rule == "heel height"
+    assert one.right_mm == pytest.approx(40.0, abs=1e-6)  # 0.040 m, read in mm

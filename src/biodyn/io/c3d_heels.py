@@ -204,7 +204,7 @@ def _contact(
     c = np.empty((0, 2)) if cop is None else cop[horiz][:, mid].T  # (samples, 2)
     c = c[np.isfinite(c).all(axis=1)]
     # a CoP that does not move is no CoP (a platform without moment channels gives its origin)
-    if c.shape[0] and np.ptp(c, axis=0).max() > 1.0:
+    if c.shape[0] and np.ptp(c, axis=0).max() >= 1.0:
         dist = []
         for side in _SIDES:
             seen = np.isfinite(cop[horiz][:, mid]).all(axis=0)  # type: ignore[index]
@@ -291,10 +291,10 @@ def assign_by_markers(
         corners = np.asarray(params["FORCE_PLATFORM"]["CORNERS"]["value"], dtype=float)
         corners = corners.reshape(3, 4, -1)
     except (KeyError, ValueError):
-        return MarkerFeet((), name, "the platforms' corners are missing")
+        corners = np.empty((3, 4, 0))
     if corners.shape[2] < len(forces) or (cops is not None and len(cops) != len(forces)):
         return MarkerFeet((), name, "the platforms' corners are missing")
-    units = params["POINT"].get("UNITS", {}).get("value", ["mm"]) or ["mm"]
+    units = params["POINT"].get("UNITS", {}).get("value") or ["mm"]
     to_mm = 1000.0 if str(units[0]).strip().lower() == "m" else 1.0
     pts = np.asarray(c["data"]["points"], dtype=float)[:3] * to_mm  # (3, markers, frames)
     feet = {}
