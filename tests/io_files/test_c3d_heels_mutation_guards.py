@@ -158,6 +158,7 @@ def test_a_foot_not_seen_and_gaps():
     got = h.feet_on_plates(forces, RATE, feet, corners, cops)[0]
     assert got.foot is None and np.isnan(got.left_mm)
     assert got.why == "the left foot's markers were not seen during its contact"
+    assert (got.platform, got.rule) == (1, "centre of pressure")
     forces, feet, corners, cops = _arrays("R", near=(10.0, 200.0))
     feet["right"][:] = np.nan
     got = h.feet_on_plates(forces, RATE, feet, corners, None)[0]
@@ -431,3 +432,16 @@ def test_metres_with_the_heel_rule(tmp_path):
     one = got.foot_of(1)
     assert one is not None and one.rule == "heel height"
     assert one.right_mm == pytest.approx(40.0, abs=1e-6)  # 0.040 m, read in mm
+
+
+def test_corners_of_the_wrong_size(tmp_path):
+    ezc3d = pytest.importorskip("ezc3d")
+    p = write_trial(tmp_path / "t.c3d", "R")
+    c = ezc3d.c3d(str(p))
+    a = np.asarray(c["data"]["analogs"], dtype=float)[0]
+    c["parameters"]["FORCE_PLATFORM"]["CORNERS"]["value"] = np.zeros(10)  # not 3 x 4 x n
+    del c["data"]["meta_points"]
+    q = tmp_path / "bad.c3d"
+    c.write(str(q))
+    got = h.assign_by_markers(q, [-a[2]], 1000.0)
+    assert got.plates == () and got.why == "the platforms' corners are missing"
