@@ -28,6 +28,9 @@ What this reader does, as the vendors' own tools do (docs/records.md):
 - **Metadata**: the subject's mass (``PROCESSING:Bodymass``, ``SUBJECT:WEIGHT``, ``SUBJECTS:WEIGHT``,
   kept when 20-250 kg) and the gait events (``EVENT:CONTEXTS/LABELS/TIMES``: "Left/Right Foot
   Strike/Off", or ``LHS``/``RTO``-style labels) are kept on the record.
+- **Platforms to feet** (none named): the events, else the centre of pressure
+  (:mod:`biodyn.io.c3d_feet`), else the foot markers (:mod:`biodyn.io.c3d_heels`); platforms
+  named, or assigned by events, are checked against the foot markers (a warning).
 
 Numbering: platforms and analog channels count from 1, as the file's ``FORCE_PLATFORM:CHANNEL``
 entries do and as every column option of biodyn does.
@@ -483,6 +486,64 @@ def _events_against_cop(
         )
 
 
+def _by_markers(
+    p: Path,
+    c: Any,
+    plates: list[dict[str, Any]],
+    analogs: NDArray[np.float64],
+    units: list[str],
+    unit: str | None,
+    rate: float,
+) -> Any:
+    """:func:`biodyn.io.c3d_heels.assign_by_markers`' answer (None: no foot markers, the file
+    is not reopened)."""
+    from biodyn.io.c3d_heels import _foot_set, assign_by_markers
+
+    if not _foot_set([str(s) for s in (_value(c["parameters"], "POINT", "LABELS") or [])]):
+        return None
+    forces = []
+    for pl in plates:
+        try:
+            forces.append(_plate_force(p, c, pl, analogs, units, unit, [], []))
+        except DataFileError:
+            forces.append(np.zeros(analogs.shape[1]))
+    return assign_by_markers(p, forces, rate)
+
+
+def _against_markers(
+    feet: Any,
+    right_n: list[int],
+    left_n: list[int],
+    named: str,
+    notes: list[str],
+    given: str = "named for",
+) -> None:
+    """A warning naming every platform ``named`` for one foot that the foot markers put the
+    other foot on, with the measures and the fix (nothing when the markers cannot say)."""
+    if feet is None:
+        return
+    wrong = []
+    for side, numbers in (("right", right_n), ("left", left_n)):
+        for n in numbers:
+            got = feet.foot_of(n)
+            if got is not None and got.foot is not None and got.foot != side:
+                wrong.append(
+                    f"platform {n} is {given} the {side} foot, the markers put the "
+                    f"{got.foot} foot on it ({got.measures()})"
+                )
+    if not wrong:
+        return
+    fix = (
+        f"--plate {','.join(map(str, feet.right))} --left-plate {','.join(map(str, feet.left))}"
+        if feet.right and feet.left
+        else "--plate N --left-plate M"
+    )
+    notes.append(
+        f"the foot markers contradict the platforms {named}: {'; '.join(wrong)}. If the "
+        f"markers are right, name the platforms {fix}"
+    )
+
+
 def _assign_by_cop(
     p: Path,
     c: Any,
@@ -497,6 +558,16 @@ def _assign_by_cop(
     rule does not apply, platform 1 alone with a note saying why. On success the last note is
     the sentence that says how (the caller moves it to the conversions)."""
     forces, got = _cop(p, c, plates, analogs, units, unit, rate)
+    feet = _by_markers(p, c, plates, analogs, units, unit, rate) if isinstance(got, str) else None
+    if feet is not None and feet.right and feet.left:
+        notes.append(
+            f"platforms assigned to the feet from the foot markers ({feet.marker_set} names; "
+            f"the centre of pressure cannot say: {got}): "
+            f"{'; '.join(x.describe() for x in feet.plates)}: right "
+            f"{','.join(map(str, feet.right))}, left {','.join(map(str, feet.left))} "
+            "(--plate and --left-plate choose them)"
+        )
+        return feet.right, feet.left
     if isinstance(got, str):
         if sum(float(np.max(f)) > 100.0 for f in forces) > 1:
             notes.append(
@@ -505,6 +576,8 @@ def _assign_by_cop(
             )
         return [1], []
     right, left, note = got
+    feet = _by_markers(p, c, plates, analogs, units, unit, rate)
+    _against_markers(feet, right, left, "the centre of pressure assigns", notes, "assigned to")
     notes.append(note)
     return right, left
 
@@ -530,8 +603,12 @@ def read_c3d(
         assigned to the feet by the events (a plate whose first contact starts within 0.1 s
         of a right or left foot strike); without events, from the centre of pressure
         (:func:`biodyn.io.c3d_feet.assign_by_cop`: one contact per plate, alternating sides
-        of the line of progression); otherwise platform 1 (with a warning when several
-        platforms are loaded).
+        of the line of progression); otherwise from the foot markers
+        (:func:`biodyn.io.c3d_heels.assign_by_markers`: the foot whose markers are nearest the
+        mid-stance centre of pressure, or whose heel is lower); otherwise platform 1 (with a
+        warning when several platforms are loaded). Platforms named here, and those the
+        file's events assign, are checked against the foot markers: a contradiction is a
+        warning in ``notes`` (with the distances and the fix), never a swap.
     left_plate : str, optional
         The left foot's platform(s), chosen the same way; none of them may be the right's.
     unit : str, optional
@@ -586,10 +663,15 @@ def read_c3d(
                 " (--plate and --left-plate choose them)"
             )
             _events_against_cop(p, c, plates, analogs[0], units, unit, rate, auto, notes)
+            feet = _by_markers(p, c, plates, analogs[0], units, unit, rate)
+            _against_markers(feet, right_n, left_n, "the file's events name", notes)
         elif len(plates) > 1:
             right_n, left_n = _assign_by_cop(p, c, plates, analogs[0], units, unit, rate, notes)
             if left_n:
                 done.append(notes.pop())
+    else:  # platforms the user named: checked, never swapped
+        feet = _by_markers(p, c, plates, analogs[0], units, unit, rate)
+        _against_markers(feet, right_n, left_n, "named with --plate/--left-plate", notes)
     both = sorted(set(right_n) & set(left_n))
     if both:
         raise DataFileError(
