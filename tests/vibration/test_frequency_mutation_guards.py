@@ -205,3 +205,30 @@ def test_to_xarray_values_units_and_names(tmp_path):
     b = biodyn.frequency_response(model, F, ["nominal", "heavy"]).to_xarray()
     assert b.transmissibility.dims == ("set", "frequency", "location")
     assert list(b.set.values) == ["nominal", "heavy"]
+
+
+def test_one_location_by_a_name_of_several_letters(tmp_path):
+    text = TWO_TOML.replace('name = "b"\npoint = "b"', 'name = "upper"\npoint = "b"')
+    p = tmp_path / "named.toml"
+    p.write_text(text)
+    model = load_model(p)
+    r = biodyn.frequency_response(model, F, "nominal", locations="upper")
+    assert r.locations == ("upper",)
+    np.testing.assert_allclose(r.location("upper"), t_sdof(F, 4.0, 9.0e4, 60.0), rtol=1e-13)
+
+
+def test_a_location_that_is_not_a_str_is_named_in_the_error(tmp_path):
+    model = two_model(tmp_path)
+    with pytest.raises(BiodynError) as info:
+        biodyn.frequency_response(model, F, "nominal", locations=("a", 3))
+    assert str(info.value) == "locations are output names (str); got int"
+
+
+def test_a_set_taken_from_a_batch_is_named_by_its_label(tmp_path):
+    model = two_model(tmp_path)
+    r = biodyn.frequency_response(model, F, ["heavy", "nominal"])
+    one = r["nominal"]
+    assert one.label == "nominal" and one.set_names == () and not one.is_batch
+    np.testing.assert_allclose(one.location("a"), t_sdof(F, 10.0, K, C), rtol=1e-13)
+    part = r[0:2]
+    assert part.set_names == ("heavy", "nominal") and part.label == ""
