@@ -117,3 +117,17 @@ def test_to_xarray_names_dims_units():
     assert ds.real_pole.dims == ("real_pole_index",) and list(ds.real_pole_index.values) == [0]
     np.testing.assert_array_equal(ds.real_pole.values, [-5.0])
     assert ds.attrs["model_name"] == "chain" and ds.attrs["set_name"] == "alpha"
+
+
+def test_summary_rows_list_every_mode():
+    r = result("alpha")
+    r = ModalResult(
+        r.coordinates, r.natural_frequencies_hz, r.mode_shapes, r.damped_natural_frequencies_hz,
+        r.damping_ratios, np.array([-5.0, -0.5]), r.poles, r.model_name, r.label,
+    )  # fmt: skip
+    # time constants tau = -1 / p: 0.2 s and 2 s
+    assert r._summary_rows() == [
+        ("undamped natural frequencies (Hz)", "4, 9"),
+        ("damped modes, Hz (damping ratio)", "3.9 (0.05), 8.9 (0.03)"),
+        ("overdamped / relaxation time constants (s)", "0.2, 2"),
+    ]
