@@ -232,3 +232,36 @@ def test_a_set_taken_from_a_batch_is_named_by_its_label(tmp_path):
     np.testing.assert_allclose(one.location("a"), t_sdof(F, 10.0, K, C), rtol=1e-13)
     part = r[0:2]
     assert part.set_names == ("heavy", "nominal") and part.label == ""
+
+
+def test_result_kind_messages_and_a_round_trip_of_one_set(tmp_path, monkeypatch):
+    import sys
+
+    model = two_model(tmp_path)
+    one = biodyn.frequency_response(model, F, "heavy")
+    both = biodyn.frequency_response(model, F, ["heavy", "nominal"])
+    pytest.importorskip("xarray")
+    assert one.to_xarray().attrs["biodyn_result"] == "FrequencyResponse"
+    with pytest.raises(BiodynError) as info:
+        both.to_frd()
+    assert str(info.value) == 'to_frd takes one set; select it first: resp["alpha"].to_frd()'
+    monkeypatch.setitem(sys.modules, "control", None)  # python-control missing
+    with pytest.raises(BiodynError) as info:
+        one.to_frd()
+    assert str(info.value) == "to_frd needs python-control: pip install 'biodyn[control]'"
+    pytest.importorskip("pandas")
+    back = type(one).from_pandas(one.to_pandas())
+    assert back.set_names == () and back.label == "heavy" and not back.is_batch
+    np.testing.assert_array_equal(back.transmissibility, one.transmissibility)
+
+
+def test_compare_names_a_batch_by_its_key_and_refuses_other_objects(tmp_path):
+    model = two_model(tmp_path)
+    one = biodyn.frequency_response(model, F, "heavy")
+    both = biodyn.frequency_response(model, F, ["heavy", "nominal"])
+    curves = one._named_curves({"B": both})
+    assert [n for n, _ in curves] == ["heavy", "B heavy", "B nominal"]
+    assert [n for n, _ in one._named_curves([both])] == ["heavy", "heavy", "nominal"]
+    with pytest.raises(BiodynError) as info:
+        one._named_curves([one, 3.0])
+    assert str(info.value) == "compare takes FrequencyResponse objects; got float"
