@@ -86,8 +86,21 @@ def test_bars_figure_size_layout_and_width():
         bars = list(out.axes[0].patches)
         assert len(bars) == 4  # 2 coordinates x 2 modes
         np.testing.assert_allclose([p.get_width() for p in bars], 0.4, rtol=1e-12)
+        ax = out.axes[0]
+        assert ax.get_title() == "chain alpha: undamped modes" and ax.title.get_fontsize() == 9
+        (zero,) = ax.get_lines()  # the zero line: black, 0.6 pt
+        assert zero.get_color() == "k" and zero.get_linewidth() == 0.6
+        np.testing.assert_array_equal(zero.get_ydata(), [0, 0])
+        legend = ax.get_legend()
+        assert legend._ncols == 4 and legend.get_texts()[0].get_fontsize() == 7
+        assert [t.get_text() for t in legend.get_texts()] == ["4 Hz", "9 Hz"]
     finally:
         plt.close(fig)
+    styled = r.plot(color="red")
+    try:
+        assert {p.get_facecolor() for p in styled.axes[0].patches} == {(1.0, 0.0, 0.0, 1.0)}
+    finally:
+        plt.close(styled.figure)
     one = result("alpha", n_modes=1).plot()
     try:
         np.testing.assert_allclose([p.get_width() for p in one.axes[0].patches], 0.8, rtol=1e-12)
@@ -117,6 +130,9 @@ def test_to_xarray_names_dims_units():
     assert ds.real_pole.dims == ("real_pole_index",) and list(ds.real_pole_index.values) == [0]
     np.testing.assert_array_equal(ds.real_pole.values, [-5.0])
     assert ds.attrs["model_name"] == "chain" and ds.attrs["set_name"] == "alpha"
+    assert ds.attrs["biodyn_result"] == "ModalResult"
+    for name in ("mode", "damped_mode", "pole_index", "real_pole_index"):
+        assert name in ds.coords and ds.coords[name].attrs.get("units", "") == "", name
 
 
 def test_summary_rows_list_every_mode():
