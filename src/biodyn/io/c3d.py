@@ -449,13 +449,27 @@ def _cop(
     """Every platform's vertical force and :func:`biodyn.io.c3d_feet.assign_by_cop`'s answer."""
     from biodyn.io.c3d_feet import assign_by_cop
 
+    forces = _plate_forces(p, c, plates, analogs, units, unit)
+    return forces, assign_by_cop(p, forces, rate)
+
+
+def _plate_forces(
+    p: Path,
+    c: Any,
+    plates: list[dict[str, Any]],
+    analogs: NDArray[np.float64],
+    units: list[str],
+    unit: str | None,
+) -> list[NDArray[np.float64]]:
+    """Every platform's upward vertical force (zeros for one whose channels cannot be read),
+    for the rules that assign platforms to feet."""
     forces = []
     for pl in plates:
         try:
             forces.append(_plate_force(p, c, pl, analogs, units, unit, [], []))
         except DataFileError:
             forces.append(np.zeros(analogs.shape[1]))
-    return forces, assign_by_cop(p, forces, rate)
+    return forces
 
 
 def _events_against_cop(
@@ -494,19 +508,16 @@ def _by_markers(
     units: list[str],
     unit: str | None,
     rate: float,
+    forces: list[NDArray[np.float64]] | None = None,
 ) -> Any:
     """:func:`biodyn.io.c3d_heels.assign_by_markers`' answer (None: no foot markers, the file
-    is not reopened)."""
+    is not reopened); ``forces`` when the caller has read them already."""
     from biodyn.io.c3d_heels import _foot_set, assign_by_markers
 
     if not _foot_set([str(s) for s in (_value(c["parameters"], "POINT", "LABELS") or [])]):
         return None
-    forces = []
-    for pl in plates:
-        try:
-            forces.append(_plate_force(p, c, pl, analogs, units, unit, [], []))
-        except DataFileError:
-            forces.append(np.zeros(analogs.shape[1]))
+    if forces is None:
+        forces = _plate_forces(p, c, plates, analogs, units, unit)
     return assign_by_markers(p, forces, rate)
 
 
@@ -558,7 +569,11 @@ def _assign_by_cop(
     rule does not apply, platform 1 alone with a note saying why. On success the last note is
     the sentence that says how (the caller moves it to the conversions)."""
     forces, got = _cop(p, c, plates, analogs, units, unit, rate)
-    feet = _by_markers(p, c, plates, analogs, units, unit, rate) if isinstance(got, str) else None
+    feet = (
+        _by_markers(p, c, plates, analogs, units, unit, rate, forces)
+        if isinstance(got, str)
+        else None
+    )
     if feet is not None and feet.right and feet.left:
         notes.append(
             f"platforms assigned to the feet from the foot markers ({feet.marker_set} names; "
@@ -576,7 +591,7 @@ def _assign_by_cop(
             )
         return [1], []
     right, left, note = got
-    feet = _by_markers(p, c, plates, analogs, units, unit, rate)
+    feet = _by_markers(p, c, plates, analogs, units, unit, rate, forces)
     _against_markers(feet, right, left, "the centre of pressure assigns", notes, "assigned to")
     notes.append(note)
     return right, left

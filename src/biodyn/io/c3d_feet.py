@@ -41,6 +41,7 @@ __all__ = ["SIDE_MM", "assign_by_cop"]
 #: feet land about 50-100 mm either side of it (half a step width).
 SIDE_MM = 15.0
 _LOADED_N = 50.0
+_MM_PER_UNIT = {"mm": 1.0, "cm": 10.0, "m": 1000.0}
 _MIN_CONTACT_S = 0.1
 
 
@@ -106,14 +107,10 @@ def _sides(
     return np.asarray(sign * (d[0] * rel[:, 1] - d[1] * rel[:, 0]), dtype=float)
 
 
-def assign_by_cop(
-    path: Path, forces: list[NDArray[np.float64]], rate: float
-) -> tuple[list[int], list[int], str] | str:
-    """Right and left platforms (numbers from 1) and the sentence that says how, or why not.
-
-    ``forces`` are the platforms' upward vertical forces (N) as :func:`~biodyn.io.c3d.read_c3d`
-    reads them, sampled at ``rate`` (Hz).
-    """
+def _platform_data(path: Path) -> tuple[Any, list[NDArray[np.float64]], NDArray[np.float64]] | str:
+    """The file as ezc3d reads it with its platforms' data: ``(c3d, centres of pressure
+    (3, samples) per platform, corners (3, 4, platforms))`` in the file's point units, or why
+    ezc3d cannot compute them (the reason for a message)."""
     try:
         import ezc3d
 
@@ -123,10 +120,31 @@ def assign_by_cop(
         corners = np.stack([np.asarray(pf["corners"], dtype=float) for pf in plats], axis=2)
     except Exception as exc:  # ezc3d refuses platforms it cannot process (types, parameters)
         return f"ezc3d cannot compute the centres of pressure ({str(exc)[:80]})"
+    return c, cops, corners
+
+
+def _points_to_mm(params: Any) -> float:
+    """Millimetres per unit of the file's point coordinates (``POINT:UNITS`` mm, cm or m, the
+    units :mod:`biodyn.io.markers` reads; mm when absent or other, the C3D default)."""
+    units = params.get("POINT", {}).get("UNITS", {}).get("value") or ["mm"]
+    return _MM_PER_UNIT.get(str(units[0]).strip().lower(), 1.0)
+
+
+def assign_by_cop(
+    path: Path, forces: list[NDArray[np.float64]], rate: float
+) -> tuple[list[int], list[int], str] | str:
+    """Right and left platforms (numbers from 1) and the sentence that says how, or why not.
+
+    ``forces`` are the platforms' upward vertical forces (N) as :func:`~biodyn.io.c3d.read_c3d`
+    reads them, sampled at ``rate`` (Hz).
+    """
+    got = _platform_data(path)
+    if isinstance(got, str):
+        return got
+    c, cops, corners = got
     if len(cops) != len(forces) or corners.shape[:2] != (3, 4):
         return "the platforms' corners are missing"
-    units = c["parameters"].get("POINT", {}).get("UNITS", {}).get("value", ["mm"])
-    to_mm = 1000.0 if str(units[0] if units else "mm").strip().lower() == "m" else 1.0
+    to_mm = _points_to_mm(c["parameters"])
     up = int(np.argmin(np.ptp(corners.reshape(3, -1), axis=1)))
     found = _contacts(forces, [x * to_mm for x in cops], rate)
     if isinstance(found, str):

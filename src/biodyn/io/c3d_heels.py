@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from biodyn.io.c3d_feet import _LOADED_N, _MIN_CONTACT_S, _runs
+from biodyn.io.c3d_feet import _LOADED_N, _MIN_CONTACT_S, _platform_data, _points_to_mm, _runs
 
 __all__ = [
     "FOOT_MARKERS",
@@ -202,12 +202,12 @@ def _contact(
     """One contact judged: ``feet`` maps a side to its markers (frames, markers, 3) in mm."""
     horiz = [k for k in range(3) if k != up]
     c = np.empty((0, 2)) if cop is None else cop[horiz][:, mid].T  # (samples, 2)
-    c = c[np.isfinite(c).all(axis=1)]
+    seen = np.isfinite(c).all(axis=1)
+    c = c[seen]
     # a CoP that does not move is no CoP (a platform without moment channels gives its origin)
     if c.shape[0] and np.ptp(c, axis=0).max() >= 1.0:
         dist = []
         for side in _SIDES:
-            seen = np.isfinite(cop[horiz][:, mid]).all(axis=0)  # type: ignore[index]
             m = feet[side][frames[seen]][..., horiz]  # (samples, markers, 2)
             d = np.hypot(m[..., 0] - c[:, np.newaxis, 0], m[..., 1] - c[:, np.newaxis, 1])
             dist.append(_mean_seen(np.fmin.reduce(d, axis=1)))
@@ -273,15 +273,15 @@ def assign_by_markers(
     reads them, at ``rate`` (Hz). Returns the answers with the measures for the messages, or
     why the markers cannot say (no foot markers, no corners).
     """
-    import ezc3d
+    got = _platform_data(Path(path))
+    cops: list[NDArray[np.float64]] | None
+    if isinstance(got, str):  # ezc3d refuses platforms it cannot process: the heel rule alone
+        import ezc3d
 
-    try:
-        c: Any = ezc3d.c3d(str(path), extract_forceplat_data=True)
-        cops: list[NDArray[np.float64]] | None = [
-            np.asarray(pf["center_of_pressure"], dtype=float) for pf in c["data"]["platform"]
-        ]
-    except Exception:  # ezc3d refuses platforms it cannot process: the heel rule alone
-        c, cops = ezc3d.c3d(str(path)), None
+        c: Any = ezc3d.c3d(str(path))
+        cops = None
+    else:
+        c, cops, _ = got
     params = c["parameters"]
     labels = [str(s).strip().upper() for s in params["POINT"]["LABELS"]["value"]]
     name = _foot_set(labels)
@@ -294,8 +294,7 @@ def assign_by_markers(
         corners = np.empty((3, 4, 0))
     if corners.shape[2] < len(forces) or (cops is not None and len(cops) != len(forces)):
         return MarkerFeet((), name, "the platforms' corners are missing")
-    units = params["POINT"].get("UNITS", {}).get("value") or ["mm"]
-    to_mm = 1000.0 if str(units[0]).strip().lower() == "m" else 1.0
+    to_mm = _points_to_mm(params)
     pts = np.asarray(c["data"]["points"], dtype=float)[:3] * to_mm  # (3, markers, frames)
     feet = {}
     for side in _SIDES:
