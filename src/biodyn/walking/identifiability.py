@@ -48,6 +48,21 @@ FORCE_INDEX = {"F3": 2, "F4": 3, "F5": 4, "F6": 5, "F7": 6}
 _GRID = 241
 
 
+def _admissible(
+    peak: NDArray[np.float64], r2: NDArray[np.float64], bound: float | None
+) -> NDArray[np.bool_]:
+    """The path weights a range is taken over: ``peak`` (largest force, N) and ``r2`` of each
+    path solution, the chosen fit last. A weight is admissible when its forces respect the
+    ``bound`` (N; None: no bound) and its R^2 is within :data:`R2_TOLERANCE` of the best such
+    weight; the chosen fit always is (its own peak lies in its range). Shared by this block and
+    :func:`biodyn.walking.motive_kinematics.force_ranges`."""
+    ok = np.ones(r2.size, dtype=bool) if bound is None else peak <= bound * (1 + 1e-9)
+    ok[-1] = True
+    accepted = ok & (r2 >= float(np.max(r2[ok])) - R2_TOLERANCE)
+    accepted[-1] = True
+    return np.asarray(accepted)
+
+
 def _path_forces(fit: Any, n: int = _GRID) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """Forces (n_lam, n, 7) in N along the path at ``n`` instants, and the accepted mask."""
     path = fit.solution.path
@@ -67,13 +82,7 @@ def _path_forces(fit: Any, n: int = _GRID) -> tuple[NDArray[np.float64], NDArray
         theta = np.vstack([theta, fit.theta[None, :]])
         r2 = np.append(r2, 1.0 - fit.solution.rss / sst)
         forces = np.einsum("kp,pjh,th->ktj", theta, fit.form.coeffs, phi, optimize=True)
-        peak = np.abs(forces).max(axis=(1, 2))
-        ok = np.ones(r2.size, dtype=bool) if bound is None else peak <= bound * (1 + 1e-9)
-        ok[-1] = True  # the chosen fit always counts
-        best = float(np.max(r2[ok]))
-        accepted = ok & (r2 >= best - R2_TOLERANCE)
-        accepted[-1] = True  # as in motive_kinematics.force_ranges: the chosen fit is in the range
-        return forces, accepted
+        return forces, _admissible(np.abs(forces).max(axis=(1, 2)), r2, bound)
     forces = np.einsum("kp,pjh,th->ktj", theta, fit.form.coeffs, phi, optimize=True)
     return forces, accepted
 

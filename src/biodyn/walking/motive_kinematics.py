@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from biodyn.errors import BiodynError
 from biodyn.io.markers import BODIES, BodyHeights
 from biodyn.results import DataMixin, require_pandas, table_dataset
-from biodyn.walking.identifiability import FORCE_INDEX, R2_TOLERANCE
+from biodyn.walking.identifiability import FORCE_INDEX, _admissible
 from biodyn.walking.motive_forms import FREE_MASSES, channel_patterns, harmonics
 from biodyn.walking.motive_linear import FORCE_GRID, _anchors, basis_forces, regression
 from biodyn.walking.motive_solve import LinearSolution, _null_space, solve_regularized
@@ -118,13 +118,7 @@ def force_ranges(
     admissible one, the rule of :func:`biodyn.walking.identifiability.identifiability`.
     """
     peaks = _peaks(fit, theta)
-    bound = fit.max_force_bound_n
-    ok = np.ones(len(theta), dtype=bool)
-    if bound is not None:
-        ok = peaks.max(axis=1) <= bound * (1 + 1e-9)
-    ok[-1] = True
-    acc = ok & (r2 >= np.max(r2[ok]) - R2_TOLERANCE)
-    acc[-1] = True
+    acc = _admissible(peaks.max(axis=1), np.asarray(r2, dtype=float), fit.max_force_bound_n)
     sel = peaks[acc] / float(fit.body_weight_n)
     return {k: [float(sel[:, i].min()), float(sel[:, i].max())] for i, k in enumerate(FORCE_INDEX)}
 
