@@ -95,7 +95,19 @@ def write_trial(
     c["parameters"]["POINT"]["LABELS"]["value"] = labels
     c["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
     c["data"]["points"] = pts
-    c["parameters"]["ANALOG"]["RATE"]["value"] = [RATE]
+    add_platforms(c, analogs, corners, RATE, events, STEP)
+    c.write(str(path))
+    return path
+
+
+def add_platforms(c, analogs, corners, rate, events=None, step=0.0):
+    """Type-2 force platforms (six channels each: Fx Fy Fz Mx My Mz, in N and N mm) on an
+    ezc3d object, with foot-strike events at 0.2 + k step s of the sides ``events`` ("RLRL").
+    Shared by the C3D writers of test_c3d_feet.py and this module."""
+    import ezc3d
+
+    n_pl = corners.shape[2]
+    c["parameters"]["ANALOG"]["RATE"]["value"] = [rate]
     c["parameters"]["ANALOG"]["LABELS"]["value"] = [
         f"{a}{k + 1}" for k in range(n_pl) for a in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
     ]
@@ -112,10 +124,8 @@ def write_trial(
         c["parameters"]["FORCE_PLATFORM"][name]["type"] = ezc3d.ezc3d.INT
     c.add_parameter("FORCE_PLATFORM", "CORNERS", corners)
     c.add_parameter("FORCE_PLATFORM", "ORIGIN", np.zeros((3, n_pl)))
-    if events is not None:  # foot strikes at the contacts, with these sides ("RL")
-        times = [0.2 + k * STEP for k in range(n_pl)]
+    if events is not None:  # foot strikes at the contacts, with these sides
+        times = [0.2 + k * step for k in range(n_pl)]
         c.add_parameter("EVENT", "LABELS", ["Foot Strike"] * n_pl)
         c.add_parameter("EVENT", "CONTEXTS", ["Right" if e == "R" else "Left" for e in events])
         c.add_parameter("EVENT", "TIMES", [[0.0] * n_pl, times])
-    c.write(str(path))
-    return path

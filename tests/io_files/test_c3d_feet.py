@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.io_files.c3d_heels_synth import add_platforms
 
 from biodyn.io.c3d import read_c3d
 from biodyn.io.c3d_feet import assign_by_cop
@@ -61,28 +62,7 @@ def _walkway(
     pts = np.zeros((4, 1, n // 10))
     pts[3] = 1
     c["data"]["points"] = pts
-    c["parameters"]["ANALOG"]["RATE"]["value"] = [RATE]
-    c["parameters"]["ANALOG"]["LABELS"]["value"] = [
-        f"{a}{k + 1}" for k in range(n_pl) for a in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
-    ]
-    c["parameters"]["ANALOG"]["UNITS"]["value"] = ["N"] * 3 * 2 * n_pl
-    c["data"]["analogs"] = analogs[np.newaxis]
-    ints = {
-        "USED": [n_pl],
-        "TYPE": [2] * n_pl,
-        "CHANNEL": [[6 * k + 1 + r for k in range(n_pl)] for r in range(6)],
-        "ZERO": [0, 0],
-    }
-    for name, v in ints.items():  # ezc3d writes lists as floats; its CoP needs INT here
-        c.add_parameter("FORCE_PLATFORM", name, v)
-        c["parameters"]["FORCE_PLATFORM"][name]["type"] = ezc3d.ezc3d.INT
-    c.add_parameter("FORCE_PLATFORM", "CORNERS", corners)
-    c.add_parameter("FORCE_PLATFORM", "ORIGIN", np.zeros((3, n_pl)))
-    if events is not None:  # foot strikes at the contacts, with these sides ("RLRL")
-        times = [0.2 + k * step for k in range(n_pl)]
-        c.add_parameter("EVENT", "LABELS", ["Foot Strike"] * n_pl)
-        c.add_parameter("EVENT", "CONTEXTS", ["Right" if e == "R" else "Left" for e in events])
-        c.add_parameter("EVENT", "TIMES", [[0.0] * n_pl, times])
+    add_platforms(c, analogs, corners, RATE, events, step)
     c.write(str(path))
     return path
 
